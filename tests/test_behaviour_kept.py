@@ -46,6 +46,9 @@ R_ROUND = ("differences of nearly equal numbers (a_k ~ 1e-5, order-to-order chan
            "zeros at alpha = 1")
 R_TEXT = ("error columns, converged flags and notes of the table text follow the policy; its value columns "
           "are pinned by the col_* fields and the cli_table_values_* cases")
+R_RADIAL_BASIS = ("radial transport: the trial functions are orthonormalised in the flux weight x^2 phi (same span); "
+                  "this removed a 1e-7 round-off jitter of kappa*, mu* between neighbouring alpha values, and moves "
+                  "the values by less than their error estimates (e.g. d = 3 kappa* by 2.3e-7, estimate 1.0e-6)")
 R_DSMC = ("the DSMC command runs the compiled kernel when numba is installed (backend 'auto'), whose random "
           "stream is its own; dsmc_hcs_* (backend 'numpy') reproduce the recording exactly")
 
@@ -96,6 +99,8 @@ ALLOWED_CHANGES = {
                                                  "cli_table_values_sonine_opts")},
     **{cid: _allow(R_ROUND, "change") for cid in ("convergence_values_eta", "convergence_values_a2_d2")},
     "cli_dsmc_text": _allow(R_DSMC, "stdout"),
+    **{cid: _allow(R_RADIAL_BASIS, "eta", "kappa", "mu", "eta_err", "kappa_err", "mu_err")
+       for cid in ("transport_radial_d3_scalar", "transport_radial_d2_level1_array")},
 }
 
 

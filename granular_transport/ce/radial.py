@@ -12,8 +12,10 @@ Builds on the HCS solver :mod:`granular_transport.radial` (:math:`\phi = e^{-w}`
 :math:`L^*X = -\frac{d+2}{4}(R[\cdot;X,\phi] + R[\cdot;\phi,X])`, with
 
 * **trial functions** :math:`A = c\,a(x)\,\phi`, :math:`B = c\,b(x)\,\phi`, :math:`C = D(c)\,e(x)\,\phi`
-  (:math:`x = c^2`, :math:`D = cc - x I/d`), a, b, e Chebyshev series
-  :math:`\sum_q \theta_q T_q(2\sigma/\sigma_{max} - 1)` on :math:`[0, c_{max}]` (the HCS grid);
+  (:math:`x = c^2`, :math:`D = cc - x I/d`), a, b, e in the span of the Chebyshev polynomials
+  :math:`T_q(2\sigma/\sigma_{max} - 1)`, q < M_t, on :math:`[0, c_{max}]` (the HCS grid), in the
+  basis orthonormal for the weight :math:`x^2\phi` on the speed grid (a QR factorisation; the raw
+  :math:`T_q` give the same span but a round-off jitter of 1e-7 in kappa*, mu* from one alpha to the next);
 * **test functions** :math:`c\,s_p(x)` and :math:`D(c)\,s_p(x)`,
   :math:`s_p = e^{\lambda\sigma}T_p(2\sigma/\sigma_{max} - 1)` (Petrov-Galerkin, ``LAMBDA`` = -2; the
   plain Galerkin choice :math:`\lambda = 0` diverges in the number of coefficients for
@@ -151,7 +153,11 @@ def solve_transport_level(alpha, dim, level_spec, lam=None):
     X = disc.X
     S = weighted_tests(x, mt, X, lam).T  # (p, a)
     XS = weighted_tests_drift(x, mt, X, lam)  # x s'(x), (p, a)
-    Bq = test_values(x, mt, X)  # trial basis (a, q)
+    # Trial basis: the Chebyshev factors orthonormalised in the weight f x^2 (the weight of the
+    # fluxes).  Same span, so the same solution in exact arithmetic; with the raw T_q the round-off
+    # of the vector-sector solve made kappa*, mu* jitter by 1e-7 relative from one alpha to the next.
+    Bq = test_values(x, mt, X)
+    Bq = np.linalg.solve(np.linalg.qr(np.sqrt(np.abs(f) * x * x)[:, None] * Bq, mode="r").T, Bq.T).T
     K = _kernels(float(alpha), d, int(n), float(cmax), int(mt), float(lam))
     k = (d + 2) / 4.0
     fB = f[:, None] * Bq
