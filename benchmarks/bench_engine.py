@@ -7,7 +7,7 @@ Measures (medians; see ``docs/performance.md``)
 2. ``float_K10_fresh``, ``float_K10_cleared``, ``float_K10_cached``: the float table
    ``collision_moments("scalar", 1, 10, 10, 10, 3)`` in a fresh process, after ``cache_clear()``,
    and from the cache -- target < 5 s cold;
-3. ``hcs_K6``: ``hcs(alpha, order=6)`` for 1000 alpha values, nonlinear, warm (orders 5, 6, 7:
+3. ``hcs_K6``: ``hcs(alpha, order=6, method="sonine")`` for 1000 alpha values, nonlinear, warm (orders 5, 6, 7:
    the error estimate) -- target < 50 ms; ``hcs_solve_K6``: the single-order ``solve``.
 
 Usage::
@@ -125,8 +125,8 @@ def run(quick=False, profile=True):
 
     # 3. HCS, K = 6 nonlinear, 1000 alpha values, warm
     alpha = np.linspace(0.0, 1.0, n_alpha)
-    hcs(alpha, dim=3, order=6, warn=False)  # build and cache the tables of orders 5, 6, 7
-    t = timed(lambda: hcs(alpha, dim=3, order=6, warn=False), rep_hcs, warmup=2)
+    hcs(alpha, dim=3, order=6, warn=False, method="sonine")  # build and cache the tables of orders 5, 6, 7
+    t = timed(lambda: hcs(alpha, dim=3, order=6, warn=False, method="sonine"), rep_hcs, warmup=2)
     res["hcs_K6"] = record(
         f"hcs({n_alpha} alpha, K=6, nonlinear), warm (solves K=5, 6, 7)", t, target_s=0.05,
         dominant="the Newton iterations (`newton_step`): 12 steps at K = 6 (six along the homotopy, six at "
@@ -138,7 +138,7 @@ def run(quick=False, profile=True):
     res["hcs_solve_K6"] = record(f"solve({n_alpha} alpha, K=6, nonlinear), warm (single order)", t, target_s=0.05,
                                  dominant="one table evaluation and 12 Newton steps (same kernels as above).")
     if profile:
-        prof[f"hcs({n_alpha} alpha, K=6), warm"] = profile_top(lambda: hcs(alpha, dim=3, order=6, warn=False))
+        prof[f"hcs({n_alpha} alpha, K=6), warm"] = profile_top(lambda: hcs(alpha, dim=3, order=6, warn=False, method="sonine"))
         res["hcs_K6"]["profile"] = f"hcs({n_alpha} alpha, K=6), warm"
     return res, prof
 

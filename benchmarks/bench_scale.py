@@ -7,7 +7,7 @@ Measures (medians; see ``docs/performance.md``)
 2. ``transport_first_sonine``: ``transport(alpha, method="first-sonine", warn=False)``, same alpha,
    and ``table_first_sonine``: ``granular_transport.io.table(alpha, method="first-sonine")``, both
    against the inline formulas -- target within 3x; the profile says where the time goes;
-3. ``high_order_1e5``: ``transport(alpha, order=12, hcs_order=8)`` for 10^5 alpha in a fresh
+3. ``high_order_1e5``: ``transport(alpha, order=12, hcs_order=8, method="sonine")`` for 10^5 alpha in a fresh
    process: time (first call, tables included, and a second call) and peak memory (tracemalloc
    peak of the second call; ru_maxrss of the process);
 4. ``table_21``: a 21-point alpha table of all coefficients with default settings, cold (fresh
@@ -61,10 +61,10 @@ from granular_transport import transport
 n, order, hcs_order = {n}, {order}, {hcs_order}
 a = np.linspace(0.5, 1.0, n)
 rss0 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-t0 = time.perf_counter(); transport(a, order=order, hcs_order=hcs_order, warn=False); cold = time.perf_counter() - t0
+t0 = time.perf_counter(); transport(a, order=order, hcs_order=hcs_order, warn=False, method="sonine"); cold = time.perf_counter() - t0
 rss1 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
 tracemalloc.start()
-t0 = time.perf_counter(); transport(a, order=order, hcs_order=hcs_order, warn=False); warm = time.perf_counter() - t0
+t0 = time.perf_counter(); transport(a, order=order, hcs_order=hcs_order, warn=False, method="sonine"); warm = time.perf_counter() - t0
 cur, peak = tracemalloc.get_traced_memory()
 tracemalloc.stop()
 print(json.dumps(dict(cold_s=cold, warm_s=warm, tracemalloc_peak_bytes=peak, maxrss_after_import_kb=rss0,
@@ -186,7 +186,7 @@ def run(quick=False, profile=True):
     vec = gib * (order + 2) * (order + 2) * (hcs_order + 1)  # V1, V2 of the (N+1, K) solve
     ten = gib * (order + 1) * (order + 2) * (hcs_order + 1)  # T1, T2
     res["high_order_1e5"] = record(
-        f"transport({_n(n_mem)} alpha, order={order}, hcs_order={hcs_order}), fresh process, first call", one,
+        f"transport({_n(n_mem)} alpha, order={order}, hcs_order={hcs_order}, method='sonine'), fresh process, first call", one,
         second_call_s=m["warm_s"], tracemalloc_peak_bytes=m["tracemalloc_peak_bytes"], maxrss_kb=m["maxrss_kb"],
         maxrss_after_import_kb=m["maxrss_after_import_kb"],
         memory=f"tracemalloc peak {m['tracemalloc_peak_bytes'] / 2**30:.2f} GiB (second call); process maxrss "

@@ -3,7 +3,7 @@
 Measures (medians; see ``docs/performance.md``)
 
 1. ``transport_maxwellian``, ``transport_hcs``: ``transport(alpha, order=8, hcs_order=4,
-   weight=w)`` for 1000 alpha values, warm, against the floor: ``numpy.linalg.solve`` of exactly
+   weight=w, method="sonine")`` for 1000 alpha values, warm, against the floor: ``numpy.linalg.solve`` of exactly
    the Galerkin systems one call solves -- (N, K), (N+1, K), (N-1, K), (N, K+1), each a vector
    N x N system twice and a tensor N x N system once, batch 1000 -- stacked into one call per
    matrix size (``floor_stacked``); the 12 separate calls are ``floor_separate``.  Target: within 20x.
@@ -87,14 +87,14 @@ def run(quick=False, profile=True):
                "re-expansion of the HCS-weighted trial functions (`trial_expansion`).",
     }
     for w in ("maxwellian", "hcs"):
-        transport(alpha, order=N, hcs_order=K, weight=w, warn=False)
-        t = timed(lambda: transport(alpha, order=N, hcs_order=K, weight=w, warn=False), rep, warmup=1)
-        res[f"transport_{w}"] = record(f"transport({n_alpha} alpha, N={N}, K={K}, weight={w}), warm", t,
+        transport(alpha, order=N, hcs_order=K, weight=w, warn=False, method="sonine")
+        t = timed(lambda: transport(alpha, order=N, hcs_order=K, weight=w, warn=False, method="sonine"), rep, warmup=1)
+        res[f"transport_{w}"] = record(f"transport({n_alpha} alpha, N={N}, K={K}, weight={w}, method='sonine'), warm", t,
                                        baseline=base, ratio_target=20.0, dominant=doms[w])
         if profile:
-            prof[f"transport(N={N}, K={K}, weight={w}), warm"] = profile_top(
-                lambda: transport(alpha, order=N, hcs_order=K, weight=w, warn=False))
-            res[f"transport_{w}"]["profile"] = f"transport(N={N}, K={K}, weight={w}), warm"
+            prof[f"transport(N={N}, K={K}, weight={w}, method='sonine'), warm"] = profile_top(
+                lambda: transport(alpha, order=N, hcs_order=K, weight=w, warn=False, method="sonine"))
+            res[f"transport_{w}"]["profile"] = f"transport(N={N}, K={K}, weight={w}, method='sonine'), warm"
 
     own = stacked(floor_systems(N, n_alpha, rng)[:3])
     gfloor = record(f"floor: linalg.solve of 3x{n_alpha} {N}x{N} systems", timed(lambda: solve_all(own), rep * 3,
@@ -120,11 +120,11 @@ def run(quick=False, profile=True):
         code = ("import time, numpy as np\n"
                 "from granular_transport import transport\n"
                 f"a = np.linspace(0.0, 1.0, {n_alpha})\n"
-                f"t0 = time.perf_counter(); transport(a, order={N}, hcs_order={K}, weight='{w}', warn=False)\n"
+                f"t0 = time.perf_counter(); transport(a, order={N}, hcs_order={K}, weight='{w}', warn=False, method='sonine')\n"
                 "print('__T__', time.perf_counter() - t0)\n")
         inner, outer, _ = fresh_process_times(code, rep_cold)
         res[f"transport_cold_{w}"] = record(
-            f"transport({n_alpha} alpha, N={N}, K={K}, weight={w}), cold (fresh process, first call)", inner,
+            f"transport({n_alpha} alpha, N={N}, K={K}, weight={w}, method='sonine'), cold (fresh process, first call)", inner,
             process_wall=outer,
             dominant=("building the collision tables (`collision_moments` for the vector and tensor families, "
                       "both slots, and the scalar HCS tables of orders 3-5), plus the scipy.special import."

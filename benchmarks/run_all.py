@@ -358,7 +358,7 @@ moment and quadrature-rule caches, "cached" is the lru_cache hit.  *HCS*: 1000 a
 error estimate), `solve(alpha, 6, 3, True)` is the single-order solve.
 """,
     "bench_transport.py": """
-Transport solver: `transport(alpha, order=8, hcs_order=4, weight=w)` for 1000 alpha
+Transport solver: `transport(alpha, order=8, hcs_order=4, weight=w, method="sonine")` for 1000 alpha
 values in [0, 1], d = 3, warm (tables cached).  One call solves the HCS at K = 3, 4, 5 and the
 Galerkin systems at (N, K), (N+1, K), (N−1, K), (N, K+1), each a vector N×N system twice (A and B)
 and a tensor N×N system once.  The **floor** is the time of `numpy.linalg.solve` on exactly those
@@ -387,7 +387,7 @@ Large tables: 10⁶ alpha values in [0, 1], d = 3, with the
 first-Sonine closed forms, against the BDKS formulas of docs/theory.md, "First Sonine approximation" (van Noije–Ernst a2,
 ζ* linear in a2, ν_η*, ν_κ*, η*, κ*, μ*) typed into the benchmark as vectorised numpy (they agree
 with the library to rounding, see the summary).  Memory of the high-order path
-(`transport(alpha, order=12, hcs_order=8)` for 10⁵ alpha values in [0.5, 1]) is measured in a
+(`transport(alpha, order=12, hcs_order=8, method="sonine")` for 10⁵ alpha values in [0.5, 1]) is measured in a
 fresh subprocess: `tracemalloc` peak (numpy reports its buffers to tracemalloc) and the process
 `ru_maxrss`.
 """,

@@ -23,9 +23,9 @@ __all__ = ["closed_form", "hcs", "method_options", "methods", "transport"]
 from granular_transport.validate import check_alpha, check_bool, check_dim
 
 #: Default method of :func:`transport`.
-DEFAULT_METHOD = "sonine"
+DEFAULT_METHOD = "converged"
 #: Default method of :func:`hcs`.
-DEFAULT_HCS_METHOD = "sonine"
+DEFAULT_HCS_METHOD = "converged"
 #: Default convergence thresholds: relative accuracy and absolute floor.
 RTOL = 1e-2
 ATOL = 1e-4
@@ -53,7 +53,7 @@ def methods(kind=None):
     --------
     >>> from granular_transport import methods
     >>> sorted(methods())
-    ['first-sonine', 'modified-sonine', 'radial', 'sonine']
+    ['converged', 'first-sonine', 'modified-sonine', 'radial', 'sonine']
     """
     from granular_transport import solvers
 
@@ -126,6 +126,38 @@ def _warn(est, conv, judged):
         stacklevel=4)
 
 
+def _default_scalar(alpha, dim):
+    """``transport(alpha, dim)`` for one Python float with every other argument at its default, in
+    Python floats (microseconds instead of the array path's tens of microseconds); None where the
+    array path must answer (bad input, or a value that is not converged and must warn).  The
+    result equals the array path's (``tests/test_registry.py``)."""
+    if not (0.0 <= alpha <= 1.0) or dim not in (2, 3):
+        return None
+    from granular_transport import solvers
+    from granular_transport.results import TransportResult
+    from granular_transport.solvers.converged import ERROR_ESTIMATE
+    from granular_transport.symbolic.converged import representation, version
+
+    m = solvers.REGISTRY[DEFAULT_METHOD]
+    vals, errs = representation(dim).evaluate_scalar(alpha, _FAST_NAMES)
+    for v, e in zip(vals[:3], errs[:3]):
+        if not e <= max(RTOL * abs(v), ATOL) < float("inf"):
+            return None
+    fixed = m.fixed(dim)
+    meta = {"method": m.name, **fixed, "dim": dim, "units": UNITS, "error_estimate": ERROR_ESTIMATE,
+            "rtol": RTOL, "atol": ATOL, "package": "granular_transport", "version": __version__}
+    v = {q: x + 0.0 for q, x in zip(_FAST_NAMES, vals)}
+    e = {q + "_err": x + 0.0 for q, x in zip(_FAST_NAMES, errs)}
+    return TransportResult(alpha=alpha + 0.0, **v, **e, converged=True,
+                           converged_by={q: True for q in TRANSPORT_QUANTITIES}, method=m.name, dim=dim,
+                           order=fixed["level"], hcs_order=None, weight=fixed["weight"], metadata=meta,
+                           diagnostics={"data": version(), "reasons": "", "solver_ok": True})
+
+
+#: Quantities of the scalar default path, in the order of the representation.
+_FAST_NAMES = ("eta", "kappa", "mu", "zeta", "a2")
+
+
 def transport(alpha, dim=3, method=None, tol=None, quantities=None, rtol=RTOL, atol=ATOL, warn=True, **options):
     r"""Reduced Navier-Stokes transport coefficients of a dilute granular gas.
 
@@ -136,13 +168,16 @@ def transport(alpha, dim=3, method=None, tol=None, quantities=None, rtol=RTOL, a
     dim : {2, 3}
         Spatial dimension (disks or spheres).
     method : str, optional
-        A name from :func:`methods` (default ``"sonine"``): ``"first-sonine"`` (Brey, Dufty, Kim &
-        Santos 1998), ``"modified-sonine"`` (Garzó, Santos & Montanero 2007), ``"sonine"`` (Galerkin,
-        any order) or ``"radial"`` (Sonine-free, converged at every alpha, ~0.3 s per alpha value).
+        A name from :func:`methods`: ``"converged"`` (default: the Sonine-free radial solution,
+        converged at every alpha, shipped as certified series; closed-form speed),
+        ``"first-sonine"`` (Brey, Dufty, Kim & Santos 1998), ``"modified-sonine"`` (Garzó, Santos &
+        Montanero 2007), ``"sonine"`` (Galerkin, any order) or ``"radial"`` (the radial solver run from
+        scratch, any resolution level, ~0.5 s per alpha value).  The errors of the Sonine methods are
+        measured against the converged solution.
     tol : float, optional
-        Requested accuracy in (0, 1) (relative, ``tol`` also the absolute floor): picks per alpha the
-        cheapest method and resolution whose error meets it (:mod:`granular_transport.selection`).
-        Not combined with ``method`` or method options.
+        Requested accuracy in (0, 1) (relative, ``tol`` also the absolute floor): the shipped converged
+        series where they meet it, else the radial solver at its finest level
+        (:mod:`granular_transport.selection`).  Not combined with ``method`` or method options.
     quantities : sequence of str, optional
         Quantities to compute and judge: from "eta", "kappa", "mu" (the others are NaN) and "zeta",
         "a2" (always returned; judged in ``converged`` only when named).  Default: eta, kappa, mu.
@@ -163,10 +198,18 @@ def transport(alpha, dim=3, method=None, tol=None, quantities=None, rtol=RTOL, a
     Examples
     --------
     >>> from granular_transport import transport
+    >>> r = transport(0.5, dim=3)                       # converged at every alpha, certified
+    >>> print(f"eta* = {r.eta:.6f}", r.eta_err < 1e-6, r.converged)
+    eta* = 1.242868 True True
     >>> r = transport(1.0, dim=3, method="first-sonine")
     >>> r.eta, r.kappa, r.mu
     (1.0, 1.0, 0.0)
     """
+    if (type(alpha) is float and method is None and tol is None and quantities is None and not options
+            and rtol is RTOL and atol is ATOL and type(warn) is bool and type(dim) is int):
+        fast = _default_scalar(alpha, dim)
+        if fast is not None:
+            return fast
     from granular_transport import solvers
 
     alpha_arr = check_alpha(alpha)
@@ -183,7 +226,7 @@ def transport(alpha, dim=3, method=None, tol=None, quantities=None, rtol=RTOL, a
 
         return select(alpha_arr, dim, tol, want, warn=warn)
     m = solvers.get(DEFAULT_METHOD if method is None else method, "transport")
-    opts = m.check_options("transport", options)
+    opts = solvers.check_options(m, "transport", options)
     shape = alpha_arr.shape
     flat = alpha_arr.ravel()
     est = m.solve_transport(flat, dim, want, **opts)
@@ -205,8 +248,9 @@ def hcs(alpha, dim=3, method=None, rtol=RTOL, atol=ATOL, warn=True, **options):
         Restitution coefficient(s) [-], in [0, 1]. Any shape; scalars give Python floats.
     dim : {2, 3}
         Spatial dimension.
-    method : {"sonine", "radial"}, optional
-        "sonine" (default): the Sonine expansion of order K,
+    method : {"converged", "sonine", "radial"}, optional
+        "converged" (default): the radial solution below, shipped as certified series (a2, a3 from the
+        moments; ``diagnostics["tail_slope"]``; :meth:`HCSResult.phi`). "sonine": the Sonine expansion of order K,
         :math:`\phi = \phi_M[1 + \sum_{k=2}^K a_k S_k(c^2)]`, Galerkin equations solved by homotopy
         Newton (:mod:`granular_transport.cooling_state.sonine`). "radial": the Sonine-free solver
         :math:`\phi = e^{-w}` (converges at every alpha; a2 and a3 from the moments <c^4>, <c^6>;
@@ -237,7 +281,7 @@ def hcs(alpha, dim=3, method=None, rtol=RTOL, atol=ATOL, warn=True, **options):
     Examples
     --------
     >>> from granular_transport import hcs
-    >>> print(f"{hcs(0.9, dim=3, order=2, nonlinear=False).a2:.6f}")  # van Noije-Ernst: -0.992/68.13
+    >>> print(f"{hcs(0.9, dim=3, order=2, nonlinear=False, method='sonine').a2:.6f}")  # van Noije-Ernst: -0.992/68.13
     -0.014560
     """
     from granular_transport import solvers
@@ -247,7 +291,7 @@ def hcs(alpha, dim=3, method=None, rtol=RTOL, atol=ATOL, warn=True, **options):
     rtol, atol = check_tolerances(rtol, atol)
     warn = check_bool(warn, "warn")
     m = solvers.get(DEFAULT_HCS_METHOD if method is None else method, "hcs")
-    opts = m.check_options("hcs", options)
+    opts = solvers.check_options(m, "hcs", options)
     shape = alpha_arr.shape
     flat = alpha_arr.ravel()
     est = m.solve_hcs(flat, dim, **opts)
@@ -271,4 +315,5 @@ def hcs(alpha, dim=3, method=None, rtol=RTOL, atol=ATOL, warn=True, **options):
         a2_err=shaped(est.errors["a2"], shape), a3_err=shaped(est.errors["a3"], shape),
         zeta_err=shaped(est.errors["zeta"], shape), coefficients_err=coeffs_err.reshape(shape + coeffs.shape[-1:]),
         converged=shaped(ok, shape), dim=dim, order=opts.get("order", opts.get("level")),
-        nonlinear=opts.get("nonlinear", True), method=m.name, metadata=meta, diagnostics=diagnostics_of(est, shape))
+        nonlinear=opts.get("nonlinear", True), method=m.name, metadata=meta, diagnostics=diagnostics_of(est, shape),
+        distribution=est.distribution)

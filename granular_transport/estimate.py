@@ -56,6 +56,9 @@ class Estimate:
         K = 2 and the weight of the named approximations).
     error_estimate : str
         How ``errors`` were obtained.
+    distribution : callable or None
+        HCS methods: ``distribution(c)`` gives the reduced velocity distribution phi at the speeds
+        ``c`` (1-D array) for every alpha, shape (n, c.size); None where the method has none.
     """
 
     alpha: np.ndarray
@@ -70,6 +73,7 @@ class Estimate:
     options: dict = field(default_factory=dict)
     fixed: dict = field(default_factory=dict)
     error_estimate: str = ""
+    distribution: object = None
 
     def __post_init__(self):
         n = self.alpha.shape[0]
@@ -100,8 +104,10 @@ class Estimate:
 
 
 def threshold(value, rtol, atol):
-    """The accepted error max(rtol |value|, atol)."""
-    return np.maximum(rtol * np.abs(value), atol)
+    """The accepted error max(rtol |value|, atol) (inf or NaN where the value is not finite)."""
+    t = np.abs(value)
+    t *= rtol
+    return np.maximum(t, atol, out=t)
 
 
 def converged(est, quantities, rtol, atol):
@@ -123,7 +129,9 @@ def converged(est, quantities, rtol, atol):
     for q in quantities:
         v, e = est.values[q], est.errors[q]
         t = threshold(v, rtol, atol)
-        flag = np.isfinite(v) & np.isfinite(e) & (e <= t) & est.solver_ok
+        flag = e <= t  # False where e or v is NaN, and where e is inf unless t is
+        flag &= t < np.inf  # v finite (then e <= t also means e finite)
+        flag &= est.solver_ok
         if q in est.ok:
             flag &= est.ok[q] | (e <= 0.1 * t)
         out[q] = flag

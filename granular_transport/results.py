@@ -123,7 +123,16 @@ class HCSResult:
         Method, options, units, error-estimate description, version.
     diagnostics : dict
         Solver checks: ``newton_ok``, ``residual``, ``positive`` (phi >= 0 on the checked speeds),
-        ``branch_ok`` (agrees with the independently continued orders K-1, K-2), ``reasons``.
+        ``reasons``; for ``converged`` and ``radial`` also ``tail_slope`` (the local slope
+        A = -d ln phi/dc at c = 5), ``tail_slope_err`` and ``tail_amplitude`` (B with
+        phi(c) ~ B exp(-A c) near c = 5).
+    distribution : callable
+        What :meth:`phi` evaluates (not shown in the repr).
+
+    Methods
+    -------
+    phi(c)
+        The velocity distribution at speeds c.
     """
 
     alpha: object
@@ -142,6 +151,31 @@ class HCSResult:
     method: str = "sonine"
     metadata: dict = field(default_factory=dict)
     diagnostics: dict = field(default_factory=dict)
+    distribution: object = field(default=None, repr=False, compare=False)
+
+    def phi(self, c):
+        r"""The reduced velocity distribution :math:`\phi(c)` of the HCS at speeds ``c``.
+
+        :math:`f(v) = n v_0^{-d}\phi(c)`, :math:`c = v/v_0`, :math:`v_0 = (2T/m)^{1/2}`, normalised to
+        :math:`\int\phi\,d^dc = 1` (the Maxwellian is :math:`\pi^{-d/2}e^{-c^2}`).  ``converged`` and
+        ``radial``: :math:`e^{-w(c)}` of the radial solution, defined for 0 <= c <= c_max (9, where phi is
+        below 1e-20 at every alpha); ``sonine``: the truncated Sonine expansion.
+
+        Parameters
+        ----------
+        c : float or array_like
+            Reduced speeds [-], >= 0 (and <= c_max for ``converged`` and ``radial``).
+
+        Returns
+        -------
+        float or numpy.ndarray
+            Shape ``np.shape(alpha) + np.shape(c)``.
+        """
+        from granular_transport.validate import check_speeds
+
+        c = check_speeds(c, getattr(self.distribution, "cmax", np.inf))
+        out = self.distribution(c.ravel()).reshape(np.shape(self.alpha) + c.shape)
+        return out.item() if out.shape == () else out
 
     def as_dict(self):
         """Flat mapping of column name to value (a2, a3, zeta and their errors, converged)."""

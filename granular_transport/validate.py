@@ -138,3 +138,20 @@ def check_finite(value, name, meaning="a finite real number"):
         bad = arr[~np.isfinite(arr)].flat[0]
         raise ValueError(f"{name} must be {meaning}, got {float(bad)!r}")
     return arr
+
+
+def check_speeds(c, cmax=np.inf):
+    """Reduced speeds ``c`` as a float64 array after checking 0 <= c <= cmax and finiteness."""
+    if isinstance(c, (str, bytes, bool, np.bool_)):
+        raise ValueError(f"c must be a real speed >= 0, got {c!r}")
+    try:
+        arr = np.asarray(c, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ValueError(f"c must be a real speed >= 0 (or an array of them), got {c!r}") from None
+    if arr.size == 0:
+        raise ValueError("c must contain at least one speed")
+    if not np.all(np.isfinite(arr)) or np.any(arr < 0.0) or np.any(arr > cmax):
+        bad = arr[~(np.isfinite(arr) & (arr >= 0.0) & (arr <= cmax))].flat[0]
+        upper = "" if np.isinf(cmax) else f", <= {cmax:g} (the speed grid of the radial solution)"
+        raise ValueError(f"c must be a speed >= 0{upper}; got {float(bad)!r}")
+    return arr

@@ -140,7 +140,7 @@ def hcs_sequences(cfg):
     a2, zeta = {}, {}
     for d in cfg["dims"]:
         for nl in (True, False):
-            rs = [gt.hcs(al, dim=d, order=K, nonlinear=nl, warn=False) for K in cfg["hcs_orders"]]
+            rs = [gt.hcs(al, dim=d, order=K, nonlinear=nl, warn=False, method="sonine") for K in cfg["hcs_orders"]]
             a2[(d, nl)] = np.array([np.atleast_1d(r.a2) for r in rs])
             zeta[(d, nl)] = np.array([np.atleast_1d(r.zeta) for r in rs])
     return a2, zeta
@@ -318,7 +318,7 @@ def references(cfg, dsmc):
         cands = {}
         for w in ("maxwellian", "hcs"):
             for K in cfg["ref_K"]:
-                cands[(w, K)] = gt.transport(al, dim=d, order=cfg["ref_order"], hcs_order=K, weight=w, warn=False)
+                cands[(w, K)] = gt.transport(al, dim=d, order=cfg["ref_order"], hcs_order=K, weight=w, warn=False, method="sonine")
         for q in QTY:
             for j, a in enumerate(cfg["alphas"]):
                 best = {}
@@ -344,7 +344,7 @@ def references(cfg, dsmc):
                 ok = u <= 1e-2 * abs(v)
                 ref[(d, q, a)] = dict(value=v, u=u, source=src if ok else "no converged reference", ok=ok)
         # HCS: the Sonine sequence where it settles and agrees with DSMC, else DSMC
-        hs = {K: gt.hcs(al, dim=d, order=K, nonlinear=True, warn=False) for K in cfg["ref_hcs_K"]}
+        hs = {K: gt.hcs(al, dim=d, order=K, nonlinear=True, warn=False, method="sonine") for K in cfg["ref_hcs_K"]}
         for q in ("a2", "zeta"):
             for j, a in enumerate(cfg["alphas"]):
                 m = dsmc[(d, a)]
@@ -434,10 +434,10 @@ def hcs_timing(cfg):
     values, warm = {}, {}
     for d in cfg["dims"]:
         for K in cfg["hcs_orders"]:
-            gt.hcs(np.full(cfg["batch"], cfg["alphas"][0]), dim=d, order=K, nonlinear=True, warn=False)
+            gt.hcs(np.full(cfg["batch"], cfg["alphas"][0]), dim=d, order=K, nonlinear=True, warn=False, method="sonine")
             for a in cfg["alphas"]:
                 batch = np.full(cfg["batch"], a)
-                r, warm[(d, True, K, a)] = timed(lambda: gt.hcs(batch, dim=d, order=K, nonlinear=True, warn=False),
+                r, warm[(d, True, K, a)] = timed(lambda: gt.hcs(batch, dim=d, order=K, nonlinear=True, warn=False, method="sonine"),
                                                  cfg["repeats"], cfg["batch"])
                 values[(d, True, K, a)] = {q: float(np.asarray(getattr(r, q))[0]) for q in ("a2", "zeta")}
     return values, warm
@@ -793,7 +793,7 @@ def build_page(cfg, quick, data, runtime, radial_md=""):
     P.append("")
     P.append(convergence_tables(seq, cfg))
     P.append("### HCS a2 against the Sonine order K\n")
-    P.append(f"`hcs(alpha, dim, order=K, nonlinear=...)`, K = {cfg['hcs_orders'][0]}..{cfg['hcs_orders'][-1]}; "
+    P.append(f"`hcs(alpha, dim, order=K, nonlinear=..., method='sonine')`, K = {cfg['hcs_orders'][0]}..{cfg['hcs_orders'][-1]}; "
              f"\"nl\" nonlinear, \"lin\" linearised equations. DSMC row from {dsmc_src}. Verdicts as above, on the "
              "absolute spread of a2 (a2 is itself a relative correction, and crosses zero near α = 0.7).\n")
     P.append("![a2 against K](figures/accuracy_hcs_a2.png)\n")
@@ -868,7 +868,7 @@ def build_page(cfg, quick, data, runtime, radial_md=""):
                 for K in cfg["hcs_orders"]:
                     rows.append([f"hcs K={K} {'nl' if nl else 'lin'}", fmt_time(hwarm[(d, nl, K, a)])]
                                 + [err_cell(q, hvalues[(d, nl, K, a)][q], ref[(d, q, a)]) for q in ("zeta", "a2")])
-            P.append("<details><summary>HCS alone: hcs(alpha, dim, order=K, nonlinear=True) time and error</summary>\n")
+            P.append("<details><summary>HCS alone: hcs(alpha, dim, order=K, nonlinear=True, method='sonine') time and error</summary>\n")
             P.append(md_table(["hcs", "warm / α", f"err {SYM['zeta']}", f"err {SYM['a2']}"], rows))
             P.append("\n</details>\n")
 

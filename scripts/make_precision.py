@@ -43,7 +43,7 @@ def main(argv=None):
         rows.append((N, *[digits_lost(f[q][0], m[q]) for q in ("eta", "kappa", "mu")]))
     hrows = []
     for Kh in hcs_orders:
-        r = hcs(float(alpha), dim=dim, order=Kh, warn=False)
+        r = hcs(float(alpha), dim=dim, order=Kh, warn=False, method="sonine")
         a, zeta = hcs_mp(alpha, dim, Kh, dps=40, start=r.coefficients)
         hrows.append((Kh, digits_lost(r.a2, a[2]), digits_lost(r.zeta, zeta)))
     elapsed = time.time() - t0
@@ -65,7 +65,7 @@ def main(argv=None):
         lines.append(f"| {Kh} | {a2e[0]:.1e} | {a2e[1]:.1f} | {ze[0]:.1e} | {ze[1]:.1f} |")
     worst = max(max(e[1], k[1], mu[1]) for _, e, k, mu in rows)
     worst_h = max(a2e[1] for _, a2e, _ in hrows)
-    a2_last = hcs(float(alpha), dim=dim, order=hcs_orders[-1], warn=False).a2
+    a2_last = hcs(float(alpha), dim=dim, order=hcs_orders[-1], warn=False, method="sonine").a2
     lines += ["", f"At most {worst:.1f} of the ~15.7 float64 digits of eta*, kappa*, mu* are lost up to "
               f"N = {orders[-1]}, and at most {worst_h:.1f} of a2 up to K = {hcs_orders[-1]} (relative to a2 itself, "
               f"which is small here: a2 = {a2_last:.2e}, "

@@ -108,7 +108,7 @@ def sonine_tables():
             for nl in (False, True):
                 table = {}
                 for K in ORDERS:
-                    r = gt.hcs(al, dim=d, order=K, nonlinear=nl)
+                    r = gt.hcs(al, dim=d, order=K, nonlinear=nl, method="sonine")
                     table[K] = (np.asarray(r.a2, float), np.asarray(r.a3, float), np.asarray(r.zeta, float),
                                 np.asarray(r.converged, bool))
                 out[(d, nl)] = table
@@ -295,7 +295,7 @@ def write_report(runs, son, settings, path, quick, elapsed):
     w("Sonine: `granular_transport.hcs(alpha, dim, order=K, nonlinear=...)`, K = 2..8. "
       f"**Agreement** below means |Sonine − DSMC| ≤ {AGREE_SIGMA:g} DSMC standard errors.")
     w("")
-    w("Reduced cooling rate ζ* = ζ/ν0 with ν0 = nT/η0 (docs/theory.md, "Reduced units"). DSMC measures ζ* from the pair "
+    w("Reduced cooling rate ζ* = ζ/ν0 with ν0 = nT/η0 (docs/theory.md, \"Reduced units\"). DSMC measures ζ* from the pair "
       "average of |c1 − c2|³ (energy loss per collision × collision frequency, `dsmc.zeta_prefactor`).")
     w("")
     al = ALPHAS

@@ -88,7 +88,7 @@ def test_hcs_a2_table_matches_fresh_computation():
     doc = float(_cell(rows, "6", "α = 0.9 nl"))
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        fresh = gt.hcs(0.9, dim=3, order=6, nonlinear=True).a2
+        fresh = gt.hcs(0.9, dim=3, order=6, nonlinear=True, method="sonine").a2
     assert doc == pytest.approx(fresh, abs=2e-7)
 
 

@@ -66,7 +66,7 @@ class Fake:
     def __init__(self):
         self.calls = []
 
-    def hcs(self, alpha, dim=3, order=2, nonlinear=True):
+    def hcs(self, alpha, dim=3, order=2, nonlinear=True, method=None):
         self.calls.append(("hcs", dict(dim=dim, order=order, nonlinear=nonlinear)))
         a = np.asarray(alpha, dtype=float)
         coeffs = np.stack([0.01 * (k + 1) * (1 - a) for k in range(order - 1)], axis=-1)
@@ -456,7 +456,7 @@ def test_cli_convergence_hcs_real():
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        want = [hcs(np.array([0.5]), order=k).a2[0] for k in (2, 3, 4)]
+        want = [hcs(np.array([0.5]), order=k, method="sonine").a2[0] for k in (2, 3, 4)]
     assert doc["columns"]["a2"] == want
 
 

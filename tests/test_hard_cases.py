@@ -39,7 +39,7 @@ def test_maximal_orders(dim):
     # tests/data/radial_reference.json from scripts/make_radial_reference.py): 1.0219706766 +- 5e-9
     expected = 1.016034 if dim == 3 else 1.0219706766
     assert r.converged[-1] and r.eta[-1] == pytest.approx(expected, abs=1e-6)
-    h = hcs(HARD_ALPHAS, dim=dim, order=16, warn=False)
+    h = hcs(HARD_ALPHAS, dim=dim, order=16, warn=False, method="sonine")
     assert np.all(np.isfinite(h.coefficients)) and np.all(h.coefficients[-1] == 0)
 
 

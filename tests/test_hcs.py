@@ -28,7 +28,7 @@ def test_linear_k2_is_van_noije_ernst_symbolically(dim):
 @pytest.mark.parametrize("dim", [2, 3])
 def test_linear_k2_float(dim):
     al = np.linspace(0, 1, 101)
-    assert np.allclose(hcs(al, dim=dim, order=2, nonlinear=False, warn=False).a2, vne_a2(al, dim), rtol=1e-12, atol=1e-15)
+    assert np.allclose(hcs(al, dim=dim, order=2, nonlinear=False, warn=False, method="sonine").a2, vne_a2(al, dim), rtol=1e-12, atol=1e-15)
 
 
 @pytest.mark.parametrize("dim", [2, 3])
@@ -62,7 +62,7 @@ def test_linear_k3_brilliantov_poschel_2006_denominator():
 def test_linear_k3_float_equals_exact(dim):
     res = hcs_closed_form(dim, 3, nonlinear=False)
     al = np.linspace(0, 1, 41)
-    r = hcs(al, dim=dim, order=3, nonlinear=False, warn=False)
+    r = hcs(al, dim=dim, order=3, nonlinear=False, warn=False, method="sonine")
     for k, col in ((2, r.a2), (3, r.a3)):
         exact = sympy.lambdify(ALPHA, res["a"][k], "numpy")(al)
         assert np.allclose(col, exact, rtol=1e-12, atol=1e-14)
@@ -74,7 +74,7 @@ def test_linear_k3_float_equals_exact(dim):
 @pytest.mark.parametrize("nonlinear", [True, False])
 @pytest.mark.parametrize("order", [2, 3, 6, 10])
 def test_elastic_limit_exact(dim, nonlinear, order):
-    r = hcs(1.0, dim=dim, order=order, nonlinear=nonlinear)
+    r = hcs(1.0, dim=dim, order=order, nonlinear=nonlinear, method="sonine")
     assert np.all(r.coefficients == 0.0)
     assert r.zeta == 0.0 and r.a2 == 0.0 and r.converged
 
@@ -92,7 +92,7 @@ def test_nonlinear_cubic_three_roots_and_physical_branch(dim):
     cubic = hcs_closed_form(dim, 2, nonlinear=True)["cubic"]
     (a2s,) = hcs_closed_form(dim, 2, nonlinear=True)["symbols"]
     grid = np.linspace(0.0, 0.999, 60)
-    solver = hcs(grid, dim=dim, order=2, nonlinear=True, warn=False).a2
+    solver = hcs(grid, dim=dim, order=2, nonlinear=True, warn=False, method="sonine").a2
     prev = 0.0
     for al, a2 in zip(grid[::-1], solver[::-1]):
         coeffs = [float(c) for c in sympy.Poly(cubic.subs(ALPHA, al), a2s).all_coeffs()]
@@ -112,11 +112,11 @@ def test_nonlinear_cubic_three_roots_and_physical_branch(dim):
 
 @pytest.mark.parametrize("dim", [2, 3])
 def test_convergence_at_alpha_09(dim):
-    seq = [hcs(0.9, dim=dim, order=K, warn=False).a2 for K in range(2, 9)]
+    seq = [hcs(0.9, dim=dim, order=K, warn=False, method="sonine").a2 for K in range(2, 9)]
     diffs = np.abs(np.diff(seq))
     assert np.all(diffs[2:] < diffs[:-2])        # differences shrink (every second one: even/odd)
     assert diffs[-1] < 1e-5
-    assert hcs(0.9, dim=dim, order=8).converged
+    assert hcs(0.9, dim=dim, order=8, method="sonine").converged
 
 
 @pytest.mark.parametrize("dim", [2, 3])
@@ -124,35 +124,42 @@ def test_convergence_at_alpha_09(dim):
 def test_not_converged_is_flagged(dim, alpha):
     for K in (4, 6, 8):
         with pytest.warns(NotConvergedWarning):
-            r = hcs(alpha, dim=dim, order=K)
+            r = hcs(alpha, dim=dim, order=K, method="sonine")
         assert not r.converged
         assert np.isfinite(r.a2_err) and r.a2_err > 0
 
 
-def test_error_estimate_is_next_and_lower_order_change():
-    """Estimate of order K: max(|K+1 - K|, |K - (K-1)|, |K - (K-2)|), each order solved on its own."""
-    r = {K: hcs(0.8, dim=3, order=K, warn=False) for K in (2, 3, 4, 5)}
-    for q in ("a2", "zeta"):
-        expected = max(abs(getattr(r[K], q) - getattr(r[4], q)) for K in (2, 3, 5))
-        assert getattr(r[4], q + "_err") == pytest.approx(expected, rel=1e-12)
-    # order 2 has no lower order: the change to order 3
-    assert r[2].a2_err == pytest.approx(abs(r[3].a2 - r[2].a2), rel=1e-12)
+def test_error_is_measured_against_the_converged_solution():
+    """a2, a3, zeta*: |value - converged| + the converged error bound; a4..aK: max(|K+1 - K|, |K - (K-1)|,
+    |K - (K-2)|), each order solved on its own (the converged solution has no a4)."""
+    alpha = np.array([0.2, 0.8, 0.95])
+    ref = hcs(alpha, dim=3)
+    r = {K: hcs(alpha, dim=3, order=K, warn=False, method="sonine") for K in (2, 3, 4, 5)}
+    for q in ("a2", "a3", "zeta"):
+        expected = np.abs(getattr(r[4], q) - getattr(ref, q)) + getattr(ref, q + "_err")
+        np.testing.assert_allclose(getattr(r[4], q + "_err"), expected, rtol=1e-12)
+    np.testing.assert_allclose(r[4].coefficients_err[:, :2], np.stack([r[4].a2_err, r[4].a3_err], -1), rtol=0)
+    a4 = {K: (r[K].coefficients[:, 2] if K >= 4 else np.zeros(3)) for K in (2, 3, 5)}
+    expected = np.max([np.abs(a4[K] - r[4].coefficients[:, 2]) for K in (2, 3, 5)], axis=0)
+    np.testing.assert_allclose(r[4].coefficients_err[:, 2], expected, rtol=1e-12)
+    # the first-Sonine a2 at alpha = 0.2 is off by about 0.03 (docs/comparison.md): measured, not guessed
+    assert r[2].a2_err[0] > 0.01
 
 
 def test_broadcasting_and_scalars():
     al = np.array([[0.2, 0.5], [0.8, 1.0]])
-    r = hcs(al, dim=2, order=4, warn=False)
+    r = hcs(al, dim=2, order=4, warn=False, method="sonine")
     assert r.a2.shape == (2, 2) and r.coefficients.shape == (2, 2, 3) and r.converged.shape == (2, 2)
     for idx in np.ndindex(al.shape):
-        s = hcs(float(al[idx]), dim=2, order=4, warn=False)
+        s = hcs(float(al[idx]), dim=2, order=4, warn=False, method="sonine")
         assert isinstance(s.a2, float) and isinstance(s.zeta, float)
         assert s.a2 == pytest.approx(r.a2[idx], rel=1e-13, abs=1e-16)
         assert s.zeta == pytest.approx(r.zeta[idx], rel=1e-13, abs=1e-16)
-    assert hcs(0.5, order=2, warn=False).a3 == 0.0
+    assert hcs(0.5, order=2, warn=False, method="sonine").a3 == 0.0
 
 
 def test_order_10_float_supported():
-    r = hcs(np.linspace(0.6, 1, 5), dim=3, order=10, warn=False)
+    r = hcs(np.linspace(0.6, 1, 5), dim=3, order=10, warn=False, method="sonine")
     assert np.all(np.isfinite(r.coefficients))
 
 
@@ -169,7 +176,7 @@ def test_bad_input(kwargs, match):
 
 
 def test_import_does_not_import_sympy():
-    code = "import sys, granular_transport; r = granular_transport.hcs(0.5, order=4, warn=False); " \
+    code = "import sys, granular_transport; r = granular_transport.hcs(0.5, method='sonine', order=4, warn=False); " \
            "print('sympy' in sys.modules)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.strip()
     assert out == "False"
@@ -178,7 +185,7 @@ def test_import_does_not_import_sympy():
 def test_radial_method_matches_converged_sonine():
     # two independent discretisations (Sonine Galerkin, radial log-density solver) where Sonine converges
     for dim in (2, 3):
-        s = hcs(0.9, dim=dim, order=12, warn=False)
+        s = hcs(0.9, dim=dim, order=12, warn=False, method="sonine")
         r = hcs(0.9, dim=dim, method="radial")
         assert r.converged and r.method == "radial"
         assert r.a2 == pytest.approx(s.a2, rel=2e-5) and r.zeta == pytest.approx(s.zeta, rel=1e-7)
@@ -189,4 +196,4 @@ def test_radial_method_converges_where_sonine_fails():
     r = hcs(np.array([0.1, 0.0]), dim=3, method="radial")
     assert np.all(r.converged) and np.all(r.a2_err < 1e-5)
     with pytest.warns(NotConvergedWarning):
-        assert not hcs(0.1, dim=3, order=8).converged
+        assert not hcs(0.1, dim=3, order=8, method="sonine").converged

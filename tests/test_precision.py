@@ -40,7 +40,7 @@ def test_float_tables_lose_few_digits_at_high_order():
 def test_hcs_float_vs_mp():
     from granular_transport import hcs
 
-    r = hcs(0.8, dim=3, order=8, warn=False)
+    r = hcs(0.8, dim=3, order=8, warn=False, method="sonine")
     a, zeta = hcs_mp("0.8", 3, 8, dps=40, start=r.coefficients)
     assert abs(float(a[2]) - r.a2) < 1e-14 and abs(float(zeta) - r.zeta) < 1e-14
 

@@ -63,7 +63,7 @@ def test_weak_dissipation_matches_converged_sonine(dim):
     """alpha = 0.9: Sonine converges (K = 14 settled to 1e-10); radial level 1 agrees to 1e-6 relative."""
     from granular_transport import hcs
 
-    ref = hcs(0.9, dim=dim, order=14, warn=False)
+    ref = hcs(0.9, dim=dim, order=14, warn=False, method="sonine")
     r = hcs_radial(0.9, dim=dim, resolution=1)
     assert r.a2 == pytest.approx(ref.a2, rel=2e-5)
     assert r.zeta == pytest.approx(ref.zeta, rel=1e-7)

@@ -79,7 +79,7 @@ def test_sonine_reference_values():
     from granular_transport import transport
 
     for (dim, alpha), ref in SONINE.items():
-        r = transport(alpha, dim=dim, order=16, hcs_order=16)
+        r = transport(alpha, dim=dim, order=16, hcs_order=16, method="sonine")
         assert (r.eta, r.kappa, r.mu) == pytest.approx(ref, rel=1e-9)
         # the estimate (geometric tails in N and K) stays below the 1e-6 agreement tested above
         assert max(r.eta_err, r.kappa_err, r.mu_err) < 1e-6

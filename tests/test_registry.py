@@ -26,7 +26,7 @@ def _script(name):
 def test_methods_cli_and_table_follow_the_registry():
     assert list(gt.methods()) == list(solvers.REGISTRY)
     assert tuple(cli.METHODS) == solvers.names("transport") == tuple(table_module.METHODS)
-    assert set(gt.methods("hcs")) == {"sonine", "radial"}
+    assert set(gt.methods("hcs")) == {"converged", "sonine", "radial"}
 
 
 def test_api_page_lists_the_registry():
@@ -78,7 +78,7 @@ def test_bad_alpha(alpha):
 def test_hcs_options_are_its_own():
     with pytest.raises(ValueError, match="nonlinear is not an option of method 'radial'"):
         gt.hcs(0.5, method="radial", nonlinear=False)
-    with pytest.raises(ValueError, match="method must be one of 'sonine', 'radial' for hcs"):
+    with pytest.raises(ValueError, match="method must be one of 'converged', 'sonine', 'radial' for hcs"):
         gt.hcs(0.5, method="first-sonine")
     with pytest.raises(ValueError, match="atol must be"):
         gt.hcs(0.5, atol=0.0)
@@ -109,7 +109,7 @@ def test_policy_is_applied_once_and_lifts_objections_only_far_below_the_threshol
 def test_vectorised_call_equals_scalar_loop():
     """Results do not depend on the batch (the issue reproducer: N = 16, K = 12, HCS weight)."""
     alphas = [0.5843867474625, 0.9]
-    kw = dict(dim=3, order=16, hcs_order=12, weight="hcs", warn=False)
+    kw = dict(dim=3, method="sonine", order=16, hcs_order=12, weight="hcs", warn=False)
     vec = gt.transport(np.array(alphas), **kw)
     for i, a in enumerate(alphas):
         one = gt.transport(a, **kw)
@@ -128,10 +128,10 @@ def test_hcs_works_in_blocks():
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         tracemalloc.start()
-        r = gt.hcs(alpha, order=16)
+        r = gt.hcs(alpha, order=16, method="sonine")
         peak = tracemalloc.get_traced_memory()[1]
         tracemalloc.stop()
-        one = gt.hcs(alpha[:7], order=16)
+        one = gt.hcs(alpha[:7], order=16, method="sonine")
     # unblocked, the order-17 tables alone take 3000 * 18^4 * 8 bytes = 2.5 GB
     assert peak < 1.5e9, peak
     assert sonine.BLOCK // 8 < alpha.size

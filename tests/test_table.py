@@ -45,7 +45,7 @@ class FakeSolvers:
     def __init__(self):
         self.calls = []
 
-    def hcs(self, alpha, dim=3, order=2, nonlinear=True):
+    def hcs(self, alpha, dim=3, order=2, nonlinear=True, method="sonine"):
         self.calls.append(("hcs", np.array(alpha, copy=True), dict(dim=dim, order=order, nonlinear=nonlinear)))
         a = np.asarray(alpha, dtype=float)
         coeffs = np.stack([(k + 1) * 0.01 * (1 - a) for k in range(order - 1)], axis=-1)
@@ -97,7 +97,7 @@ def test_default_columns_closed_methods(fake, method):
 
 
 def test_hcs_only_table_does_not_run_transport(fake):
-    t = table([0.3, 0.6], columns="alpha,a2,a3,zeta", hcs_order=3)
+    t = table([0.3, 0.6], columns="alpha,a2,a3,zeta", hcs_order=3, method="sonine")
     assert [c[0] for c in fake.calls] == ["hcs"]
     np.testing.assert_allclose(t["a3"], 0.02 * (1 - np.array([0.3, 0.6])))
     assert t.metadata["solvers"] == ["hcs"]
@@ -110,7 +110,7 @@ def test_transport_only_table_does_not_run_hcs(fake):
 
 
 def test_a3_with_transport_runs_both(fake):
-    t = table([0.3, 0.6], columns="alpha,a2,a3,eta", hcs_order=3)
+    t = table([0.3, 0.6], columns="alpha,a2,a3,eta", hcs_order=3, method="sonine")
     assert sorted(c[0] for c in fake.calls) == ["hcs", "transport"]
     np.testing.assert_allclose(t["a2"], 0.02 * (1 - np.array([0.3, 0.6])))  # from transport
     assert "hcs" in t.metadata
@@ -150,7 +150,7 @@ def test_bad_columns(fake, columns, match):
 
 def test_ak_beyond_hcs_order(fake):
     with pytest.raises(ValueError, match="a5 needs an HCS order of at least 5"):
-        table(0.5, columns="alpha,a5", hcs_order=3)
+        table(0.5, columns="alpha,a5", hcs_order=3, method="sonine")
 
 
 @pytest.mark.parametrize("kwargs", [dict(alpha=1.5), dict(alpha=-0.1), dict(alpha="x"), dict(dim=4),
@@ -199,7 +199,7 @@ def test_progress_blocks_equal_one_call(fake):
 # metadata and exports
 # --------------------------------------------------------------------------------------------
 def test_metadata_complete(fake):
-    t = table([0.5, 0.7], order=6, hcs_order=4, weight="maxwellian")
+    t = table([0.5, 0.7], order=6, hcs_order=4, weight="maxwellian", method="sonine")
     m = t.metadata
     for key in ("method", "order", "hcs_order", "weight", "dim", "units", "version", "columns"):
         assert key in m, key
@@ -237,7 +237,7 @@ def test_csv_digits_and_metadata_comments(fake):
 def test_json_has_metadata_and_columns(fake):
     t = table([0.2, 0.4])
     doc = json.loads(t.to_json())
-    assert doc["metadata"]["method"] == "sonine" and doc["metadata"]["dim"] == 3
+    assert doc["metadata"]["method"] == "converged" and doc["metadata"]["dim"] == 3
     assert doc["shape"] == [2]
     assert list(doc["columns"]) == list(t.columns)
     assert doc["columns"]["eta"] == t["eta"].tolist()
@@ -256,7 +256,7 @@ def test_markdown_structure(fake):
 def test_text_is_aligned_with_metadata(fake):
     t = table([0.2, 0.4])
     text = t.to_text()
-    assert "# method: sonine" in text
+    assert "# method: converged" in text
     body = [ln for ln in text.splitlines() if not ln.startswith("#")]
     assert len({len(ln) for ln in body}) == 1
     assert repr(t) == text
@@ -273,7 +273,7 @@ def test_latex_structure(fake):
     header = r"$\alpha$ & $a_{2}$ & $\zeta^*$ & $\eta^*$ & $\kappa^*$ & $\mu^*$ & $\Delta\eta^*$"
     assert header in tex
     meta = [ln for ln in tex.splitlines() if ln.startswith("% metadata:")]
-    assert len(meta) == 1 and "method: sonine" in meta[0] and "version: " in meta[0]
+    assert len(meta) == 1 and "method: converged" in meta[0] and "version: " in meta[0]
     assert "---" in tex  # NaN mu_err
     body = tex.split("\\midrule")[1].split("\\bottomrule")[0].strip().splitlines()
     assert len(body) == 2 and all(ln.count("&") == len(t.columns) - 1 for ln in body)
@@ -289,7 +289,8 @@ LATEX = shutil.which("pdflatex") or shutil.which("latex")
 
 @pytest.mark.skipif(LATEX is None, reason="no LaTeX engine installed (apt-get install texlive-latex-base texlive-latex-recommended)")
 def test_latex_compiles(fake, tmp_path):
-    t = table([0.1, 0.5, 1.0], columns="alpha,a2,a3,zeta,eta,kappa,mu,eta_err,mu_err,converged", hcs_order=3)
+    t = table([0.1, 0.5, 1.0], columns="alpha,a2,a3,zeta,eta,kappa,mu,eta_err,mu_err,converged", hcs_order=3,
+              method="sonine")
     doc = ("\\documentclass{article}\n\\usepackage{booktabs}\n\\begin{document}\n"
            + t.to_latex() + "\nTable~\\ref{tab:granular-transport}.\n\\end{document}\n")
     (tmp_path / "t.tex").write_text(doc)
@@ -395,9 +396,10 @@ def test_real_hcs_table_vectorised_equals_scalar_loop():
     alpha = np.array([[0.3, 0.7], [0.9, 1.0]])
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        t = table(alpha, columns="alpha,a2,a3,zeta,zeta_err,hcs_converged", hcs_order=3)
+        t = table(alpha, columns="alpha,a2,a3,zeta,zeta_err,hcs_converged", hcs_order=3, method="sonine")
         for idx in np.ndindex(alpha.shape):
-            s = table(float(alpha[idx]), columns="alpha,a2,a3,zeta,zeta_err,hcs_converged", hcs_order=3)
+            s = table(float(alpha[idx]), columns="alpha,a2,a3,zeta,zeta_err,hcs_converged", hcs_order=3,
+                      method="sonine")
             for c in t.columns:
                 assert type(s[c]) in (float, bool)
                 np.testing.assert_allclose(t[c][idx], s[c], rtol=1e-12, atol=1e-15, err_msg=c)
@@ -410,15 +412,15 @@ def test_real_hcs_table_equals_hcs():
     alpha = np.linspace(0.2, 1, 5)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        t = table(alpha, columns="alpha,a2,a3,a4,zeta", hcs_order=4)
-        r = hcs(alpha, order=4)
+        t = table(alpha, columns="alpha,a2,a3,a4,zeta", hcs_order=4, method="sonine")
+        r = hcs(alpha, order=4, method="sonine")
     np.testing.assert_array_equal(t["a2"], r.a2)
     np.testing.assert_array_equal(t["a4"], r.coefficients[:, 2])
     np.testing.assert_array_equal(t["zeta"], r.zeta)
 
 
 @needs_transport
-@pytest.mark.parametrize("method", ["first-sonine", "modified-sonine", "sonine"])
+@pytest.mark.parametrize("method", ["converged", "first-sonine", "modified-sonine", "sonine"])
 def test_real_table_equals_transport(method):
     from granular_transport.api import transport
 
@@ -446,7 +448,7 @@ def test_real_table_vectorised_equals_scalar_loop():
 
 
 @needs_transport
-@pytest.mark.parametrize("method", ["first-sonine", "modified-sonine", "sonine"])
+@pytest.mark.parametrize("method", ["converged", "first-sonine", "modified-sonine", "sonine"])
 def test_real_hcs_columns_agree_with_transport_cooling_state(method):
     """An HCS-only table gives the a2 and zeta that the transport solver of the same method uses."""
     alpha = np.array([0.3, 0.7, 0.95])

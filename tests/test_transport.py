@@ -135,22 +135,16 @@ def test_converged_case_has_small_error_and_no_warning(no_warnings):
     assert r.eta_err < 1e-5 and r.kappa_err < 1e-4 and r.mu_err < 1e-4
 
 
-def test_error_estimate_is_the_geometric_tail_of_the_order_changes():
-    """|N+1 - N| / (1 - r_N) + |K+1 - K| / (1 - r_K), r the ratio of the last two changes (at most 0.9)."""
-    kw = dict(dim=3, method="sonine", weight="hcs", warn=False)
-    r = transport(0.7, order=5, hcs_order=4, **kw)
-    up, down = transport(0.7, order=6, hcs_order=4, **kw), transport(0.7, order=4, hcs_order=4, **kw)
-    kup, kdown = transport(0.7, order=5, hcs_order=5, **kw), transport(0.7, order=5, hcs_order=3, **kw)
-
-    def tail(change, previous):
-        return change / (1 - min(change / previous, 0.9))
-
-    for q in ("eta", "kappa", "mu"):
-        v = getattr(r, q)
-        expected = (tail(abs(getattr(up, q) - v), abs(v - getattr(down, q)))
-                    + tail(abs(getattr(kup, q) - v), abs(v - getattr(kdown, q))))
-        assert getattr(r, q + "_err") == pytest.approx(expected, rel=1e-8), q
-
+@pytest.mark.parametrize("method,kw", [("first-sonine", {}), ("modified-sonine", {}),
+                                       ("sonine", {"order": 5, "hcs_order": 4, "weight": "hcs"})])
+def test_error_is_measured_against_the_converged_solution(method, kw):
+    """*_err = |value - converged| + the converged error bound (triangle inequality)."""
+    alpha = np.array([0.0, 0.3, 0.7, 0.99])
+    ref = transport(alpha, dim=3)
+    r = transport(alpha, dim=3, method=method, warn=False, **kw)
+    for q in ("eta", "kappa", "mu", "zeta", "a2"):
+        expected = np.abs(getattr(r, q) - getattr(ref, q)) + getattr(ref, q + "_err")
+        np.testing.assert_allclose(getattr(r, q + "_err"), expected, rtol=1e-12, err_msg=q)
 
 @pytest.mark.slow
 def test_weights_agree_where_converged():
@@ -164,9 +158,9 @@ def test_weights_agree_where_converged():
 
 def test_vectorised_equals_scalar_loop():
     al = np.array([[0.1, 0.45], [0.77, 1.0]])
-    r = transport(al, dim=2, order=4, weight="hcs", warn=False)
+    r = transport(al, dim=2, order=4, weight="hcs", warn=False, method="sonine")
     for idx in np.ndindex(al.shape):
-        s = transport(float(al[idx]), dim=2, order=4, weight="hcs", warn=False)
+        s = transport(float(al[idx]), dim=2, order=4, weight="hcs", warn=False, method="sonine")
         assert isinstance(s.eta, float) and isinstance(s.converged, bool)
         # equal up to rounding amplified by the conditioning (kappa* ~ 1e3 is a non-converged value here)
         for q in ("eta", "kappa", "mu", "zeta", "a2", "kappa_err"):

@@ -121,7 +121,7 @@ class _Discretisation:
 
     def w_of_c(self, theta, c):
         """w(c) = -ln phi(c) from the coefficients."""
-        return _cheb.chebval(2.0 * self.sigma(np.asarray(c) ** 2) / self.smax - 1.0, theta)
+        return log_density(theta, c, self.cmax)
 
     def slope(self, theta, c):
         """Local tail slope A(c) = -d ln phi / dc."""
@@ -186,6 +186,40 @@ class _Discretisation:
         a2 = 4.0 * m4 / (d * (d + 2)) - 1.0
         a3 = 1.0 + 3.0 * a2 - 8.0 * m6 / (d * (d + 2) * (d + 4))
         return a2, a3
+
+
+def log_density(theta, c, cmax):
+    r"""w(c) = -ln phi(c) = sum_q theta_q T_q(2 sigma/sigma_max - 1), :math:`\sigma = \sqrt{1+c^2} - 1`.
+
+    ``theta`` shape (M,) (result shaped like c) or (n, M) (one row per alpha; result (n, c.size)); speeds ``c`` in
+    [0, cmax], the grid of the discretisation.
+    """
+    c = np.asarray(c, dtype=float)
+    smax = np.sqrt(1.0 + cmax * cmax) - 1.0
+    y = 2.0 * (np.sqrt(1.0 + c * c) - 1.0) / smax - 1.0
+    theta = np.asarray(theta, dtype=float)
+    if theta.ndim == 1:
+        return _cheb.chebval(y, theta)
+    return theta @ _cheb.chebvander(y.ravel(), theta.shape[1] - 1).T
+
+
+class LogDensity:
+    """phi(c) = exp(-w(c)) of :func:`log_density` for every row of ``theta`` (n, M): a callable c -> (n, c.size).
+
+    ``cmax``: the largest speed of the discretisation, beyond which phi is not defined.
+    """
+
+    def __init__(self, theta, cmax):
+        self.theta = np.atleast_2d(np.asarray(theta, dtype=float))
+        self.cmax = float(cmax)
+
+    def __call__(self, c):
+        return np.exp(-log_density(self.theta, np.asarray(c, dtype=float).ravel(), self.cmax))
+
+
+def tail_amplitude(distribution, slope, c):
+    """B of phi ~ B exp(-A c) at speed c, from phi(c) and the local slope A there (per alpha)."""
+    return distribution(np.array([float(c)]))[:, 0] * np.exp(np.asarray(slope) * c)
 
 
 @lru_cache(maxsize=64)

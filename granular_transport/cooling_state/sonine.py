@@ -156,6 +156,19 @@ def positive(a_full, dim, c_max=POSITIVITY_C, n=61):
     return np.all(a_full @ S >= 0.0, axis=-1)
 
 
+def sonine_distribution(a_full, dim, c):
+    r"""The truncated Sonine HCS :math:`\phi(c) = \pi^{-d/2}e^{-c^2}[1 + \sum_{k=2}^K a_k S_k^{(d/2-1)}(c^2)]`.
+
+    ``a_full`` (n, K + 1) with a_0 = 1, a_1 = 0; speeds ``c`` a 1-D array; returns (n, c.size).
+    """
+    from granular_transport.basis.sonine import sonine_values
+
+    c = np.asarray(c, dtype=float)
+    K = a_full.shape[-1] - 1
+    S = sonine_values(K, dim / 2.0 - 1.0, c * c)  # (K+1, c.size)
+    return (a_full @ S) * (np.pi ** (-dim / 2.0) * np.exp(-c * c))
+
+
 def solve_sequence(alpha_flat, order, dim, nonlinear):
     """Solve the HCS at ``order`` K, at K + 1 and, independently, at K - 1 and K - 2 (when >= 2).
 

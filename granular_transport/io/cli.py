@@ -297,8 +297,8 @@ def build_parser():
     p.add_argument("--dim", type=int, choices=(2, 3), default=3, help="2 (disks) or 3 (spheres, default)")
     p.add_argument("--alpha", type=parse_alpha, default="0:1:0.1", metavar="ALPHA",
                    help=f"restitution coefficient(s): {ALPHA_HELP}; default 0:1:0.1")
-    p.add_argument("--method", choices=METHODS, default=None, help="approximation (default sonine; with --tol the "
-                   "tolerance chooses it)")
+    p.add_argument("--method", choices=METHODS, default=None, help="approximation (default converged: the certified radial "
+                   "solution; with --tol the tolerance chooses it)")
     p.add_argument("--order", type=_int_type(1), help="Sonine order N of the transport solution (sonine)")
     p.add_argument("--level", type=_int_type(1), help="resolution level of the radial method (1..4, default 2)")
     p.add_argument("--hcs-order", type=_int_type(2), help="Sonine order K of the cooling state (a_2..a_K)")
@@ -311,7 +311,7 @@ def build_parser():
                    help="transport quantities to compute, a comma list of eta,kappa,mu")
     p.add_argument("--columns", type=_comma_list, metavar="LIST",
                    help="comma list of columns (default alpha,a2,zeta,eta,kappa,mu, plus "
-                        "eta_err,kappa_err,mu_err for sonine); also a3,a4,..., a2_err, zeta_err, "
+                        "eta_err,kappa_err,mu_err for converged, sonine and radial); also a3,a4,..., a2_err, zeta_err, "
                         "converged, hcs_converged")
     p.add_argument("--digits", type=_int_type(1, 17), help="significant digits (default: full precision "
                    "for csv and json, 6 otherwise)")
@@ -382,7 +382,7 @@ def build_parser():
     p.add_argument("--alpha", type=parse_alpha, default="0:1:0.1", metavar="ALPHA",
                    help=f"restitution coefficient(s): {ALPHA_HELP}; default 0:1:0.1")
     p.add_argument("--method", choices=METHODS, default=None, help="method of the transport coefficients "
-                   "(default sonine; radial: converged at every alpha)")
+                   "(default converged: the certified radial solution)")
     p.add_argument("--order", type=_int_type(1), help="Sonine order N (sonine)")
     p.add_argument("--level", type=_int_type(1), help="resolution level of the radial method")
     p.add_argument("--tol", type=_positive_float, help="accuracy of the coefficients (chooses the method)")

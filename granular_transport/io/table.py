@@ -73,7 +73,7 @@ def _call_transport(alpha, **kwargs):
 
 
 def _default_hcs_order():
-    """HCS order K that ``transport(method="sonine")`` uses by default."""
+    """HCS order K that ``transport(method='sonine')`` uses by default."""
     try:
         from granular_transport.solvers.sonine import DEFAULT_HCS_ORDER
     except ImportError:  # pragma: no cover - transport module not available
@@ -85,11 +85,14 @@ def _hcs_kwargs(method, dim, hcs_order, hcs_nonlinear, level=None):
     """Arguments of :func:`hcs` giving the cooling state that ``transport(method=...)`` uses."""
     if method == "sonine":
         order = _default_hcs_order() if hcs_order is None else hcs_order
-        return {"dim": dim, "order": order, "nonlinear": True if hcs_nonlinear is None else hcs_nonlinear}
+        return {"dim": dim, "method": "sonine", "order": order,
+                "nonlinear": True if hcs_nonlinear is None else hcs_nonlinear}
     if method == "radial":  # the Sonine-free HCS (a2, a3 from the moments)
         return {"dim": dim, "method": "radial", **({"level": level} if level is not None else {})}
+    if method == "converged":  # the shipped radial series (a2, a3 from the moments)
+        return {"dim": dim, "method": "converged"}
     # first and modified Sonine: linear first-Sonine a2 (docs/theory.md, "Homogeneous cooling state" and "First Sonine approximation")
-    return {"dim": dim, "order": 2, "nonlinear": False}
+    return {"dim": dim, "method": "sonine", "order": 2, "nonlinear": False}
 
 
 def _transport_kwargs(method, dim, order, hcs_order, weight, hcs_nonlinear, tol, quantities, level=None):
@@ -111,7 +114,7 @@ def _base(name):
 def _check_columns(columns, method):
     """Return the column names as a tuple after checking each is known."""
     if columns is None:
-        cols = DEFAULT_COLUMNS + (DEFAULT_ERROR_COLUMNS if method in ("sonine", "radial") else ())
+        cols = DEFAULT_COLUMNS + (DEFAULT_ERROR_COLUMNS if method in ("converged", "sonine", "radial") else ())
         return tuple(cols)
     if isinstance(columns, str):
         columns = [c.strip() for c in columns.split(",") if c.strip()]
@@ -247,9 +250,16 @@ def table(alpha, dim=3, method=None, columns=None, order=None, hcs_order=None, w
     alpha_arr = _validate.check_alpha(alpha)
     dim = _validate.check_dim(dim)
     method_given = method is not None
-    method = _validate.check_choice("sonine" if method is None else method, "method", METHODS)
+    method = _validate.check_choice("converged" if method is None else method, "method", METHODS)
     if hcs_nonlinear is not None:
         hcs_nonlinear = _validate.check_bool(hcs_nonlinear, "hcs_nonlinear")
+    sonine_only = [name for name, value in (("order", order), ("hcs_order", hcs_order), ("weight", weight),
+                                              ("hcs_nonlinear", hcs_nonlinear)) if value is not None]
+    if method in ("converged", "radial") and sonine_only and (method_given or tol is None):
+        raise ValueError(f"{sonine_only[0]} is an option of method 'sonine', not of method {method!r}: pass "
+                         "method='sonine'")
+    if level is not None and method != "radial" and (method_given or tol is None):
+        raise ValueError(f"level is an option of method 'radial', not of method {method!r}: pass method='radial'")
     cols = _check_columns(columns, method)
     quantities = _check_quantities(quantities)
     if progress is not None and not callable(progress):

@@ -2,8 +2,8 @@ r"""Method ``"modified-sonine"``: Garzó, Santos & Montanero, Physica A 376, 94 
 
 The first-Sonine structure with the collision frequencies :math:`\nu_\eta^*, \nu_\kappa^*` of
 HCS-weighted trial functions, linearised in a2; exact closed forms from the engine
-(:mod:`granular_transport.symbolic.shipped`).  Error estimate as for ``first-sonine``
-(:mod:`granular_transport.solvers.first_sonine`), against ``sonine`` N = 2 with the HCS weight.
+(:mod:`granular_transport.symbolic.shipped`).  Error: measured against the converged solution, as
+for ``first-sonine`` (:mod:`granular_transport.solvers.measured`).
 """
 from granular_transport.solvers.first_sonine import FirstSonine
 
@@ -13,4 +13,3 @@ class ModifiedSonine(FirstSonine):
     description = ("Garzo-Santos-Montanero (2007) modified Sonine approximation: N = 1 with "
                    "HCS-weighted collision frequencies, linear in a2")
     fixed = {"order": 1, "hcs_order": 2, "weight": "hcs", "hcs_nonlinear": False}
-    other = "first-sonine"

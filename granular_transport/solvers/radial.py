@@ -32,7 +32,7 @@ class Radial(Method):
 
     def solve_hcs(self, alpha, dim, level):
         from granular_transport.ce.radial import BATCH, prepare
-        from granular_transport.cooling_state.radial import hcs_radial
+        from granular_transport.cooling_state.radial import LogDensity, hcs_radial, tail_amplitude
 
         rs = []
         for i in range(0, alpha.size, BATCH):
@@ -46,10 +46,13 @@ class Radial(Method):
         values = {q: get(q) for q in ("a2", "a3", "zeta")}
         errors = {q: get(q + "_err") for q in ("a2", "a3", "zeta")}
         residual = np.array([r.metadata["max_residual"] for r in rs])
+        dist = LogDensity(np.array([r.metadata["_theta"] for r in rs]), rs[0].resolution[2])
+        slope = get("tail_slope")
         est = Estimate(alpha=alpha, dim=dim, method=self.name, label=f"radial HCS solver (level {level})",
-                       values=values, errors=errors, options={"level": level},
+                       values=values, errors=errors, options={"level": level}, distribution=dist,
                        diagnostics={"residual": residual, "resolution": rs[0].resolution,
-                                    "tail_slope": get("tail_slope"), "tail_slope_err": get("tail_slope_err")},
+                                    "tail_slope": slope, "tail_slope_err": get("tail_slope_err"),
+                                    "tail_amplitude": tail_amplitude(dist, slope, rs[0].tail_c)},
                        error_estimate=f"max(|level {level} - level {level - 1}|, |level {level} - level {level} "
                                       "with M-2 coefficients of w|)")
         est.flag(~(residual < RESIDUAL_MAX), f"HCS Newton residual above {RESIDUAL_MAX:g}")
