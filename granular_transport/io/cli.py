@@ -326,8 +326,9 @@ def build_parser():
                                    "rational constants written as floating-point divisions (7.0/16.0).")
     p.add_argument("quantity", choices=CLOSED_FORM_QUANTITIES, metavar="QUANTITY",
                    help=f"one of {', '.join(CLOSED_FORM_QUANTITIES)}")
-    p.add_argument("--method", choices=CLOSED_FORM_METHODS, default="first-sonine",
-                   help="first-sonine (default) or modified-sonine")
+    p.add_argument("--method", choices=CLOSED_FORM_METHODS, default="converged",
+                   help="converged (default: the certified series of the converged solution, with its "
+                        "error in the header), first-sonine or modified-sonine (exact rational forms)")
     p.add_argument("--dim", type=int, choices=(2, 3), default=3, help="2 or 3 (default)")
     p.add_argument("--assign", metavar="NAME", help="print an assignment NAME = expression")
     p.add_argument("--bare", action="store_true", help="omit the comment line with the metadata")

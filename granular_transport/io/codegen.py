@@ -7,11 +7,11 @@ printers (C99; Fortran 95 free form), which write exact rational constants as fl
 divisions (``7.0/16.0``).  sympy is imported on call only.
 """
 
-#: Quantities that have a closed form.
-QUANTITIES = ("eta", "kappa", "mu", "zeta", "a2", "nu_eta", "nu_kappa")
+#: Quantities that have a closed form (``a3`` only for ``converged``).
+QUANTITIES = ("eta", "kappa", "mu", "zeta", "a2", "nu_eta", "nu_kappa", "a3")
 
-#: Methods that have closed forms.
-METHODS = ("first-sonine", "modified-sonine")
+#: Methods that have closed forms (``converged``: the certified series, :mod:`granular_transport.io.series_code`).
+METHODS = ("converged", "first-sonine", "modified-sonine")
 
 #: Output languages.
 FORMATS = ("latex", "sympy", "python", "c", "fortran")
@@ -66,8 +66,9 @@ def closed_form_text(quantity, method="first-sonine", dim=3, fmt="latex", assign
     ----------
     quantity : str
         One of ``eta, kappa, mu, zeta, a2, nu_eta, nu_kappa``.
-    method : {"first-sonine", "modified-sonine"}
-        Approximation.
+    method : {"converged", "first-sonine", "modified-sonine"}
+        Approximation (``converged``: a function of alpha evaluating the certified series; ``assign``
+        names the function).
     dim : {2, 3}
         Dimension.
     fmt : {"latex", "sympy", "python", "c", "fortran"}
@@ -89,6 +90,10 @@ def closed_form_text(quantity, method="first-sonine", dim=3, fmt="latex", assign
 
     if fmt not in COMMENT_MARKS:
         raise ValueError(f"format must be one of {', '.join(FORMATS)}; got {fmt!r}")
+    if method == "converged":
+        from granular_transport.io.series_code import series_code
+
+        return series_code(quantity, dim, fmt, comment=comment, name=assign)
     expr = closed_form(quantity, method=method, dim=dim)
     body = expression_text(expr, fmt, assign=assign)
     lines = []

@@ -200,3 +200,22 @@ def evaluate(alpha, dim, names=QUANTITIES):
     """Values and error bounds of ``names`` at alpha (flat float array): two dicts of arrays."""
     vals, errs = representation(dim).evaluate(np.asarray(alpha, dtype=float).ravel(), names)
     return dict(zip(names, vals)), dict(zip(names, errs))
+
+
+def sympy_expression(quantity, dim):
+    """The series of ``quantity`` as a sympy expression in the symbol ``alpha``: Float coefficients
+    with 17 digits times unevaluated ``chebyshevt(k, 2*alpha - 1)`` (expanding them into powers of
+    alpha would lose digits).  Evaluate with ``expr.evalf(30, subs={alpha: value})``: ``subs`` alone
+    sums in 15-digit floats and loses digits to cancellation at high degree."""
+    import sympy
+
+    rep = representation(dim)
+    j = QUANTITIES.index(quantity)
+    coef = rep.C[:rep.degree[quantity] + 1, j]
+    a = sympy.Symbol("alpha")
+    t = 2 * a - 1
+    s = sympy.Add(*[sympy.Float(repr(float(x)), 17) * sympy.chebyshevt(k, t, evaluate=False)
+                    for k, x in enumerate(coef)])
+    fac = {"1": 1, "1-alpha": 1 - a, "1-alpha^2": 1 - a ** 2}[rep.factor[j]]
+    off = float(rep.offset[j])
+    return sympy.Float(repr(off), 17) + fac * s if off else fac * s
