@@ -100,7 +100,19 @@ class Estimate:
                         errors={k: v[index] for k, v in self.errors.items()},
                         ok={k: v[index] for k, v in self.ok.items()}, solver_ok=self.solver_ok[index],
                         diagnostics={k: cut(v) for k, v in self.diagnostics.items()},
-                        options=dict(self.options), fixed=dict(self.fixed), error_estimate=self.error_estimate)
+                        options=dict(self.options), fixed=dict(self.fixed), error_estimate=self.error_estimate,
+                        distribution=None if self.distribution is None else _Restricted(self.distribution, index))
+
+
+class _Restricted:
+    """A distribution callable restricted to some of its alpha rows (keeps ``cmax``)."""
+
+    def __init__(self, distribution, index):
+        self.distribution, self.index = distribution, index
+        self.cmax = getattr(distribution, "cmax", np.inf)
+
+    def __call__(self, c):
+        return self.distribution(c)[self.index]
 
 
 def threshold(value, rtol, atol):

@@ -173,6 +173,8 @@ class HCSResult:
         """
         from granular_transport.validate import check_speeds
 
+        if self.distribution is None:
+            raise ValueError(f"method {self.method!r} gives no distribution phi(c)")
         c = check_speeds(c, getattr(self.distribution, "cmax", np.inf))
         out = self.distribution(c.ravel()).reshape(np.shape(self.alpha) + c.shape)
         return out.item() if out.shape == () else out

@@ -970,7 +970,14 @@ def main(argv=None):
                                         conv_lines, hcs_tab, hcs_lines, elastic_md), runtime,
                       radial_accuracy.section_md(rcfg, rvalues, rtimes))
     os.makedirs(args.out, exist_ok=True)
-    with open(os.path.join(args.out, "accuracy.md"), "w", encoding="utf-8") as fh:
+    path = os.path.join(args.out, "accuracy.md")
+    begin, end = "<!-- BEGIN converged certificate", "<!-- END converged certificate -->"
+    if os.path.exists(path):  # keep the section that scripts/make_converged.py writes
+        with open(path, encoding="utf-8") as fh:
+            old = fh.read()
+        if begin in old and end in old:
+            page = page.rstrip("\n") + "\n\n" + old[old.index(begin):old.index(end) + len(end)] + "\n"
+    with open(path, "w", encoding="utf-8") as fh:
         fh.write(page)
     stage(f"wrote {os.path.join(args.out, 'accuracy.md')} and {len(figs)} figures in {figdir}")
 

@@ -1,11 +1,14 @@
-"""Draw the README figure: eta*, kappa*, mu* against alpha for the three methods (hard spheres).
+"""Draw the README figure: eta*, kappa*, mu* against alpha (hard spheres), converged and approximate.
 
 Usage (from the repository root; needs matplotlib, e.g. ``pip install -e ".[plot]"``):
 
     python scripts/make_readme_figure.py [--output docs/figures/readme_transport.png] [--dim 3]
 
-The high-order curve is ``transport(method="sonine")`` at its default orders, drawn only where the
-solver reports ``converged=True``; its error estimate is the shaded band.
+Curves: the converged default (``transport(alpha)``) over all of [0, 1], first and modified Sonine,
+and the Sonine N = 8, K = 6 Galerkin solution drawn only where it is converged (its error measured
+against the converged solution).  Points: the Green-Kubo DSMC measurements of
+``docs/validation_transport_draft.md`` (independent of the kinetic-theory solvers), with their
+error bars.
 """
 import argparse
 import os
@@ -17,6 +20,21 @@ import numpy as np
 HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.dirname(HERE)
 sys.path.insert(0, REPO)
+
+
+DSMC_TABLE = os.path.join(REPO, "docs", "validation_transport_draft.md")
+
+
+def dsmc_points(dim):
+    """(alpha, value, sigma) of the Green-Kubo DSMC table in docs/validation_transport_draft.md, per quantity."""
+    out = {"eta": [], "kappa": [], "mu": []}
+    with open(DSMC_TABLE, encoding="utf-8") as fh:
+        for line in fh:
+            cells = [c.strip() for c in line.strip().strip("|").split("|")]
+            if len(cells) > 4 and cells[0] == str(dim) and cells[2].rstrip("*") in out and "±" in cells[3]:
+                v, e = (float(x) for x in cells[3].split("±"))
+                out[cells[2].rstrip("*")].append((float(cells[1]), v, e))
+    return out
 
 
 def main(argv=None):
@@ -37,12 +55,15 @@ def main(argv=None):
     alpha = np.linspace(0.0, 1.0, args.points)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", granular_transport.NotConvergedWarning)  # not drawn there
-        res = {m: transport(alpha, dim=args.dim, method=m) for m in ("first-sonine", "modified-sonine", "sonine")}
+        res = {m: transport(alpha, dim=args.dim, method=m) for m in ("first-sonine", "modified-sonine")}
+        res["sonine"] = transport(alpha, dim=args.dim, method="sonine", order=8, hcs_order=6)
+        res["converged"] = transport(alpha, dim=args.dim)
+    dsmc = dsmc_points(args.dim)
 
-    meta = res["sonine"].metadata
     labels = {"first-sonine": "first Sonine (BDKS 1998)", "modified-sonine": "modified Sonine (GSM 2007)",
-              "sonine": f"Sonine N={meta['order']}, K={meta['hcs_order']}, {meta['weight']} weight"}
-    styles = {"first-sonine": ("C0", "--"), "modified-sonine": ("C1", "-."), "sonine": ("C2", "-")}
+              "sonine": "Sonine N=8, K=6 (where converged)", "converged": "converged (default)"}
+    styles = {"first-sonine": ("C0", "--"), "modified-sonine": ("C1", "-."), "sonine": ("C2", ":"),
+              "converged": ("k", "-")}
     symbols = {"eta": r"$\eta^*$", "kappa": r"$\kappa^*$", "mu": r"$\mu^*$"}
     limits = {"eta": (0.9, 2.0), "kappa": (0.5, 3.0), "mu": (-0.2, 2.5)}
 
@@ -52,22 +73,23 @@ def main(argv=None):
             color, ls = styles[m]
             y = np.asarray(getattr(r, q), dtype=float)
             if m == "sonine":
-                err = np.asarray(getattr(r, q + "_err"), dtype=float)
                 ok = np.asarray(r.converged, dtype=bool)
-                ax.fill_between(alpha, y - err, y + err, where=ok, color=color, alpha=0.3, lw=0)
-                ax.plot(alpha, np.where(ok, y, np.nan), color=color, ls="-", lw=2, zorder=3, label=labels[m])
+                ax.plot(alpha, np.where(ok, y, np.nan), color=color, ls=ls, lw=2.5, zorder=2, label=labels[m])
+            elif m == "converged":
+                ax.plot(alpha, y, color=color, ls=ls, lw=1.2, zorder=3, label=labels[m])
             else:
                 ax.plot(alpha, y, color=color, ls=ls, label=labels[m])
+        if dsmc[q]:
+            a, v, e = np.array(dsmc[q]).T
+            ax.errorbar(a, v, yerr=e, fmt="o", ms=4, color="C3", zorder=4, label="DSMC Green-Kubo")
         ax.set_xlabel(r"restitution coefficient $\alpha$")
         ax.set_ylabel(symbols[q])
         ax.set_ylim(*limits[q])
         ax.grid(alpha=0.3)
     axes[0].legend(fontsize=8, loc="upper right")
     body = "hard spheres" if args.dim == 3 else "hard disks"
-    fig.suptitle(f"Dilute granular gas of {body} (d = {args.dim}): reduced transport coefficients "
-                 f"(high order shown where converged, band: its error estimate) - granular_transport "
-                 f"{granular_transport.__version__}",
-                 fontsize=9)
+    fig.suptitle(f"Dilute gas of {body} (d = {args.dim}): converged coefficients (error < 1e-4 at every alpha) "
+                 f"vs the Sonine approximations; granular_transport {granular_transport.__version__}", fontsize=9)
     fig.tight_layout()
     os.makedirs(os.path.dirname(os.path.abspath(args.output)), exist_ok=True)
     fig.savefig(args.output, dpi=150)

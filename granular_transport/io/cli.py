@@ -205,6 +205,33 @@ def parse_alpha(text):
     return float(values) if values.ndim == 0 else values
 
 
+SPEED_HELP = "a speed >= 0, a comma list (0,1,2) or start:stop:step (0:6:0.1, stop included), at most 9"
+#: Largest speed of the radial distribution (its grid).
+SPEED_MAX = 9.0
+
+
+def parse_speeds(text):
+    """Parse ``--c``: a speed, a comma list, or ``start:stop:step`` (stop included), in [0, 9]."""
+    text = text.strip()
+    try:
+        if ":" in text:
+            start, step, count = _parse_range(text, "number", float, 0.0, SPEED_MAX, "c")
+            values = np.round(start + step * np.arange(count), 12)
+        else:
+            items = [s.strip() for s in text.split(",")]
+            if any(not s for s in items):
+                raise argparse.ArgumentTypeError(f"{text!r} has an empty item")
+            values = np.array([float(s) for s in items])
+        bad = values[~((values >= 0.0) & (values <= SPEED_MAX))]
+        if bad.size:
+            raise argparse.ArgumentTypeError(f"c must lie in [0, {SPEED_MAX:g}], got {float(bad[0])!r}")
+    except argparse.ArgumentTypeError as exc:
+        raise argparse.ArgumentTypeError(f"{exc}; allowed: {SPEED_HELP}") from None
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number; allowed: {SPEED_HELP}") from None
+    return values
+
+
 def parse_orders(text):
     """Parse ``--orders``: an integer, a comma list, or ``start:stop[:step]`` (stop included)."""
     text = text.strip()
@@ -393,6 +420,25 @@ def build_parser():
     _add_output(p, TABLE_FORMATS, "text")
     p.set_defaults(func=_cmd_stability)
 
+    # distribution
+    p = sub.add_parser("distribution", help="the HCS velocity distribution phi(c) as a table",
+                       description="The reduced velocity distribution phi(c) of the homogeneous cooling state "
+                                   "(normalised to 1 in d dimensions; Maxwellian pi^(-d/2) exp(-c^2)) at given "
+                                   "speeds, one column per alpha, with the Maxwellian for comparison.")
+    p.add_argument("--alpha", type=parse_alpha, required=True, metavar="ALPHA",
+                   help=f"restitution coefficient(s): {ALPHA_HELP}")
+    p.add_argument("--dim", type=int, choices=(2, 3), default=3, help="2 or 3 (default)")
+    p.add_argument("--c", type=parse_speeds, default="0:5:0.1", metavar="C",
+                   help=f"reduced speeds c = v/sqrt(2T/m): {SPEED_HELP}; default 0:5:0.1")
+    p.add_argument("--method", choices=("converged", "radial", "sonine"), default="converged",
+                   help="converged (default: the certified radial solution), radial (solved from scratch) or "
+                        "sonine (the truncated Sonine expansion of order --order)")
+    p.add_argument("--order", type=_int_type(2, 16), help="Sonine order K (sonine; default 2)")
+    p.add_argument("--level", type=_int_type(1, 4), help="resolution level (radial; default 2)")
+    p.add_argument("--digits", type=_int_type(1, 17), help="significant digits")
+    _add_output(p, TABLE_FORMATS, "text")
+    p.set_defaults(func=_cmd_distribution)
+
     # methods
     p = sub.add_parser("methods", help="list the available methods")
     p.set_defaults(func=_cmd_methods)
@@ -509,6 +555,30 @@ def _cmd_stability(args, stdout, stderr):
             "converged": np.atleast_1d(c.converged)}
     meta = {"dim": args.dim, "method": c.metadata.get("method"), "length_unit": args.unit,
             "k_unit": f"1/{args.unit}", "diverged": "heat threshold undefined (kappa* - mu* <= 0): NaN lengths"}
+    return formats.render(Table(list(data), data, meta), args.format, digits=args.digits)
+
+
+def _cmd_distribution(args, stdout, stderr):
+    from granular_transport.api import hcs
+    from granular_transport.io.table import Table
+
+    if args.order is not None and args.method != "sonine":
+        raise UsageError("--order is an option of --method sonine")
+    if args.level is not None and args.method != "radial":
+        raise UsageError("--level is an option of --method radial")
+    opts = {k: getattr(args, k) for k in ("order", "level") if getattr(args, k) is not None}
+    alpha = np.atleast_1d(args.alpha)
+    r = hcs(alpha, dim=args.dim, method=args.method, warn=False, **opts)
+    c = np.asarray(args.c, dtype=float)
+    phi = np.atleast_2d(r.phi(c))
+    data = {"c": c, "phi_maxwellian": np.pi ** (-args.dim / 2.0) * np.exp(-c * c)}
+    for a, row in zip(alpha, phi):
+        data[f"phi[alpha={a:g}]"] = row
+    meta = {"dim": args.dim, "method": r.method, "quantity": "phi(c), f(v) = n v0^-d phi(v/v0), v0 = sqrt(2T/m)",
+            "alpha": [float(a) for a in alpha], "a2": np.atleast_1d(r.a2).tolist(),
+            "converged": np.atleast_1d(r.converged).tolist()}
+    if "tail_slope" in r.diagnostics:
+        meta["tail_slope_at_c5"] = np.atleast_1d(r.diagnostics["tail_slope"]).tolist()
     return formats.render(Table(list(data), data, meta), args.format, digits=args.digits)
 
 
