@@ -157,7 +157,8 @@ def test_tol_with_method_options_is_an_error():
 
 
 def test_table_hcs_columns_only_run_hcs(fake):
-    status, out, _ = run(["table", "--alpha", "0.5,0.6", "--columns", "alpha,a2,a3,zeta", "--hcs-order", "3"])
+    status, out, _ = run(["table", "--alpha", "0.5,0.6", "--columns", "alpha,a2,a3,zeta", "--hcs-order", "3",
+                          "--method", "sonine"])
     assert status == 0
     assert [c[0] for c in fake.calls] == ["hcs"]
 
@@ -168,7 +169,7 @@ def test_table_formats(fake, fmt):
     assert status == 0
     if fmt == "json":
         doc = json.loads(out)
-        assert doc["metadata"]["method"] == "sonine"
+        assert doc["metadata"]["method"] == "converged"
         assert doc["columns"]["alpha"] == [0.2, 0.4]
         assert doc["columns"]["eta"] == [float(f"{1 + 0.2 / 3:.4g}"), float(f"{1 + 0.4 / 3:.4g}")]
     elif fmt == "latex":
@@ -177,7 +178,7 @@ def test_table_formats(fake, fmt):
     elif fmt == "markdown":
         assert "| alpha | a2 |" in out
     elif fmt == "text":
-        assert "# method: sonine" in out and "1.067" in out
+        assert "# method: converged" in out and "1.067" in out
     else:
         assert out.splitlines()[1].startswith("0.2,0.016,0.96,1.067,")
 
@@ -197,7 +198,7 @@ def test_table_output_file(fake, tmp_path):
 
 
 def test_warnings_go_to_stderr_once(fake):
-    status, out, err = run(["table", "--alpha", "0.1,0.2", "--order", "99", "--format", "csv"])
+    status, out, err = run(["table", "--alpha", "0.1,0.2", "--order", "99", "--method", "sonine", "--format", "csv"])
     assert status == 0
     assert err == "granular-transport: warning: not converged at alpha=0.1\n"
     assert "warning" not in out
@@ -654,7 +655,8 @@ def test_closed_form_c_compiles_and_evaluates(method, tmp_path):
 def test_closed_form_fortran_compiles(tmp_path):
     import sympy
 
-    status, out, _ = run(["closed-form", "kappa", "--format", "fortran", "--assign", "r", "--bare"])
+    status, out, _ = run(["closed-form", "kappa", "--method", "first-sonine", "--format", "fortran", "--assign", "r",
+                          "--bare"])
     src = ("program t\nimplicit none\nreal(8) :: alpha, r\nalpha = 0.3d0\n" + out + "\nprint '(ES25.17)', r\nend program t\n")
     (tmp_path / "t.f90").write_text(src)
     subprocess.run(["gfortran", "-o", str(tmp_path / "t"), str(tmp_path / "t.f90")], check=True)
@@ -804,7 +806,7 @@ def test_hcs_nonlinear_passed_only_when_hcs_linear_given(fake):
         kw = [c for c in fake.calls if c[0] == "transport"][0][1]
         assert "hcs_nonlinear" not in kw
     fake.calls.clear()
-    assert run(["table", "--alpha", "0.5", "--columns", "alpha,eta", "--hcs-linear"])[0] == 0
+    assert run(["table", "--alpha", "0.5", "--columns", "alpha,eta", "--hcs-linear", "--method", "sonine"])[0] == 0
     assert fake.calls[0][1]["hcs_nonlinear"] is False
 
 
@@ -816,7 +818,7 @@ def test_memory_error_is_one_line(monkeypatch, tmp_path):
     monkeypatch.setattr(table_mod, "_call_hcs", hcs)
     target = tmp_path / "t.csv"
     status, out, err = run(["table", "--alpha", "0:1:0.00000125", "--columns", "alpha,a2", "--hcs-order", "40",
-                            "-o", str(target)])
+                            "--method", "sonine", "-o", str(target)])
     _assert_usage_error(status, out, err, "not enough memory for 'table' over 800001 alpha value(s) at HCS order 40",
                         "use fewer alpha values or a lower order")
     assert not target.exists()

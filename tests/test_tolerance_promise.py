@@ -25,26 +25,54 @@ def reference(dim, alphas, q):
     return np.array(v[q])[idx], np.array(v[q + "_err"])[idx]
 
 
-@pytest.mark.slow
+def _check_promise(r, alphas, dim, tol):
+    for q in ("eta", "kappa", "mu"):
+        truth, truth_err = reference(dim, alphas, q)
+        conv = np.asarray(r.converged_by[q])
+        dev = np.abs(getattr(r, q) - truth)
+        bad = conv & (dev > np.maximum(tol * np.abs(truth), tol) + truth_err)
+        assert not bad.any(), (f"tol={tol} {q}: alpha {alphas[bad][:5]}, chosen "
+                               f"{np.asarray(r.metadata['selection'])[bad][:5]}, deviation/tol "
+                               f"{(dev / np.maximum(tol * np.abs(truth), tol))[bad][:5]}")
+
+
 @pytest.mark.parametrize("dim", [2, 3])
-def test_tol_is_a_promise_about_the_true_error(dim):
-    """200 alpha values, tol = 1e-2, 1e-3, 1e-4, 1e-6: |value - truth| <= max(tol |truth|, tol) + truth error
-    for every quantity flagged converged (the absolute floor tol handles mu* -> 0 at alpha = 1)."""
+def test_tol_is_a_promise_about_the_true_error(dim, monkeypatch):
+    """200 alpha values, tol = 1e-2 .. 1e-6: |value - truth| <= max(tol |truth|, tol) + truth error for
+    every quantity flagged converged (the absolute floor tol handles mu* -> 0 at alpha = 1).
+
+    The shipped series (level 3) are judged against the level-4 solutions, a finer discretisation;
+    the solving rung is left out here (it is that level-4 solver itself: see the next test), so
+    that at tol = 1e-5 and 1e-6 the flags of the series are tested where they say "not enough"."""
+    import granular_transport.selection as selection
+
+    monkeypatch.setattr(selection, "LADDER", selection.LADDER[:1])
     alphas = np.array(REF["alpha_sets"]["tol_alphas"])
     assert alphas.size == 200
-    for tol in (1e-2, 1e-3, 1e-4, 1e-6):
+    for tol in (1e-2, 1e-3, 1e-4, 1e-5, 1e-6):
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             r = gt.transport(alphas, dim=dim, tol=tol)
-        for q in ("eta", "kappa", "mu"):
-            truth, truth_err = reference(dim, alphas, q)
-            conv = np.asarray(r.converged_by[q])
-            dev = np.abs(getattr(r, q) - truth)
-            bad = conv & (dev > np.maximum(tol * np.abs(truth), tol) + truth_err)
-            assert not bad.any(), (f"tol={tol} {q}: alpha {alphas[bad][:5]}, chosen "
-                                   f"{np.asarray(r.metadata['selection'])[bad][:5]}, deviation/tol "
-                                   f"{(dev / np.maximum(tol * np.abs(truth), tol))[bad][:5]}")
-        assert np.all(r.converged) or tol < 1e-4  # tol >= 1e-4 is reachable at every alpha (radial level 2)
+        _check_promise(r, alphas, dim, tol)
+        if tol >= 1e-4:  # reachable at every alpha by the series alone
+            assert np.all(r.converged), tol
+        else:  # and flagged where not
+            assert not np.all(r.converged), tol
+
+
+@pytest.mark.slow
+def test_tol_below_the_series_solves_and_keeps_the_promise():
+    """tol = 1e-6 at a few alpha values where the series are not accurate enough: the level-4 solve is
+    chosen, and what it flags converged is within tol of the reference (the same level, so this checks
+    the walk and the flags; the level-4 error estimate itself is checked against resolution in
+    docs/accuracy.md)."""
+    alphas = np.array(REF["alpha_sets"]["tol_alphas"])[[2, 30, 80]]
+    for dim in (2, 3):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            r = gt.transport(alphas, dim=dim, tol=1e-6)
+        assert "radial level 4" in list(r.metadata["selection"])
+        _check_promise(r, alphas, dim, 1e-6)
 
 
 @pytest.mark.slow
@@ -64,7 +92,7 @@ def test_hcs_flags_never_hide_a_wrong_branch(dim):
         for rtol in (1e-2, 5e-2):
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")
-                r = gt.hcs(grid, dim=dim, order=K, rtol=rtol)
+                r = gt.hcs(grid, dim=dim, order=K, rtol=rtol, method="sonine")
             c = np.asarray(r.converged)
             n_conv += c.sum()
             bad = c & ((np.abs(r.a2 - a2_ref) > 3 * (r.a2_err + a2_ref_err))
@@ -77,7 +105,7 @@ def test_wrong_branch_reproducer_is_flagged():
     """hcs(0.3, dim=2, order=16, rtol=0.05) used to return a2 = -0.920 +- 2.4e-3 with converged=True."""
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        r = gt.hcs(0.3, dim=2, order=16, rtol=0.05)
+        r = gt.hcs(0.3, dim=2, order=16, rtol=0.05, method="sonine")
     assert r.a2 < -0.9           # the homotopy still lands on that branch ...
     assert not r.converged       # ... but it is never reported converged
     assert "negative" in r.diagnostics["reasons"]

@@ -255,7 +255,7 @@ def table(alpha, dim=3, method=None, columns=None, order=None, hcs_order=None, w
         hcs_nonlinear = _validate.check_bool(hcs_nonlinear, "hcs_nonlinear")
     sonine_only = [name for name, value in (("order", order), ("hcs_order", hcs_order), ("weight", weight),
                                               ("hcs_nonlinear", hcs_nonlinear)) if value is not None]
-    if method in ("converged", "radial") and sonine_only and (method_given or tol is None):
+    if method == "converged" and sonine_only and (method_given or tol is None):
         raise ValueError(f"{sonine_only[0]} is an option of method 'sonine', not of method {method!r}: pass "
                          "method='sonine'")
     if level is not None and method != "radial" and (method_given or tol is None):
@@ -465,7 +465,7 @@ def convergence(alpha, quantity="eta", dim=3, orders=None, hcs_order=None, weigh
                 values[:, j] = _flat(getattr(res, quantity), n)
                 errors[:, j] = _flat(getattr(res, quantity + "_err"), n)
             else:
-                res = _call_hcs(alpha_arr, dim=dim, order=k, nonlinear=hcs_nonlinear)
+                res = _call_hcs(alpha_arr, dim=dim, method="sonine", order=k, nonlinear=hcs_nonlinear)
                 values[:, j] = _column_from(res, quantity, n, "hcs")
                 errors[:, j] = _column_from(res, quantity + "_err", n, "hcs")
         last_converged = _flat(getattr(res, "converged", True), n).astype(bool)
