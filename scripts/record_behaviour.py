@@ -263,6 +263,8 @@ A_GRID = [0.0, 0.25, 0.5, 0.75, 1.0]
 
 VALUES = "alpha,a2,zeta,eta,kappa,mu"
 
+#: The cases.  Those that relied on the default method when they were recorded (then "sonine"; the
+#: closed-form command's then "first-sonine") name it explicitly, which gives the recorded values.
 CASES = [
     # transport: named methods
     ("transport_first_sonine_d3_scalar", _transport(0.8, dim=3, method="first-sonine")),
@@ -270,8 +272,8 @@ CASES = [
     ("transport_modified_sonine_d3_array", _transport(A_GRID, dim=3, method="modified-sonine")),
     ("transport_modified_sonine_d2_scalar", _transport(0.5, dim=2, method="modified-sonine")),
     # transport: sonine, both weights, several orders
-    ("transport_sonine_default_d3_array", _transport(A3, dim=3)),
-    ("transport_sonine_default_d2_scalar", _transport(0.7, dim=2)),
+    ("transport_sonine_default_d3_array", _transport(A3, dim=3, method="sonine")),
+    ("transport_sonine_default_d2_scalar", _transport(0.7, dim=2, method="sonine")),
     ("transport_sonine_N1_K2_maxwellian_d3", _transport(A3, dim=3, method="sonine", order=1, hcs_order=2)),
     ("transport_sonine_N3_K4_hcs_d3", _transport(A3, dim=3, method="sonine", order=3, hcs_order=4, weight="hcs")),
     ("transport_sonine_N5_K3_hcs_d2", _transport(A3, dim=2, method="sonine", order=5, hcs_order=3, weight="hcs")),
@@ -280,10 +282,10 @@ CASES = [
     ("transport_sonine_N6_K5_hcs_linear_d2", _transport(A3, dim=2, method="sonine", order=6, hcs_order=5,
                                                         weight="hcs", hcs_nonlinear=False)),
     ("transport_sonine_N10_K8_maxwellian_2d_array", _transport([[0.7, 0.8], [0.9, 1.0]], dim=3, order=10,
-                                                               hcs_order=8)),
+                                                               hcs_order=8, method="sonine")),
     # quantities subsets
-    ("transport_sonine_quantities_eta", _transport(A3, dim=3, quantities=["eta"])),
-    ("transport_sonine_quantities_kappa_mu_d2", _transport(A3, dim=2, quantities="kappa,mu")),
+    ("transport_sonine_quantities_eta", _transport(A3, dim=3, quantities=["eta"], method="sonine")),
+    ("transport_sonine_quantities_kappa_mu_d2", _transport(A3, dim=2, quantities="kappa,mu", method="sonine")),
     ("transport_first_sonine_quantities_mu", _transport(0.6, method="first-sonine", quantities=["mu"])),
     # radial (slow: few alpha values)
     ("transport_radial_d3_scalar", _transport(0.5, dim=3, method="radial")),
@@ -293,19 +295,19 @@ CASES = [
     ("transport_tol_1e-5_d2", _transport([0.5, 0.9], dim=2, tol=1e-5)),
     ("transport_tol_1e-2_scalar_eta", _transport(0.4, dim=3, tol=1e-2, quantities=["eta"])),
     # hcs
-    ("hcs_order2_linear_d3", _hcs(A_GRID, dim=3, order=2, nonlinear=False)),
-    ("hcs_order2_d3_scalar", _hcs(0.9, dim=3, order=2)),
-    ("hcs_order3_d2", _hcs(A_GRID, dim=2, order=3)),
-    ("hcs_order6_d3", _hcs(A_GRID, dim=3, order=6)),
-    ("hcs_order10_linear_d2", _hcs(A3, dim=2, order=10, nonlinear=False)),
-    ("hcs_order16_d3", _hcs(A3, dim=3, order=16)),
+    ("hcs_order2_linear_d3", _hcs(A_GRID, dim=3, order=2, nonlinear=False, method="sonine")),
+    ("hcs_order2_d3_scalar", _hcs(0.9, dim=3, order=2, method="sonine")),
+    ("hcs_order3_d2", _hcs(A_GRID, dim=2, order=3, method="sonine")),
+    ("hcs_order6_d3", _hcs(A_GRID, dim=3, order=6, method="sonine")),
+    ("hcs_order10_linear_d2", _hcs(A3, dim=2, order=10, nonlinear=False, method="sonine")),
+    ("hcs_order16_d3", _hcs(A3, dim=3, order=16, method="sonine")),
     ("hcs_radial_d3_scalar", _hcs(0.5, dim=3, method="radial")),
     # table (API)
-    ("table_default_d3", _table([0.5, 0.9], exports=("text", "csv", "latex", "json", "markdown"))),
+    ("table_default_d3", _table([0.5, 0.9], method="sonine", exports=("text", "csv", "latex", "json", "markdown"))),
     ("table_first_sonine_columns_d2", _table(A_GRID, dim=2, method="first-sonine", columns="alpha,a2,zeta,eta,mu",
                                              exports=("csv", "json"))),
     ("table_hcs_only_columns", _table(A3, columns=["alpha", "a2", "a3", "zeta", "hcs_converged"], hcs_order=4,
-                                      exports=("csv", "text"))),
+                                      method="sonine", exports=("csv", "text"))),
     ("table_sonine_tol", _table([0.3, 0.8], tol=1e-3, exports=("csv",))),
     # closed forms (API)
     ("closed_form_eta_first_sonine_d3", _closed_form("eta", "first-sonine", 3)),
@@ -317,28 +319,30 @@ CASES = [
     ("dsmc_hcs_d3_seeded", _dsmc(0.8, dim=3, particles=500, collisions=5.0, seed=12345, replicas=2)),
     ("dsmc_hcs_d2_seeded", _dsmc(0.6, dim=2, particles=400, collisions=4.0, seed=7, replicas=3, burn_in=2.0)),
     # command line: table in every format
-    ("cli_table_text", _cli("table", "--alpha", "0.5,0.9")),
+    ("cli_table_text", _cli("table", "--alpha", "0.5,0.9", "--method", "sonine")),
     ("cli_table_csv_comments", _cli("table", "--alpha", "0:1:0.25", "--dim", "2", "--format", "csv",
-                                    "--comments")),
+                                    "--comments", "--method", "sonine")),
     ("cli_table_latex_first_sonine", _cli("table", "--alpha", "0.3,0.7", "--method", "first-sonine",
                                           "--format", "latex")),
     ("cli_table_json_modified", _cli("table", "--alpha", "0.4,0.8", "--method", "modified-sonine",
                                      "--format", "json")),
     ("cli_table_markdown_sonine_opts", _cli("table", "--alpha", "0.6,0.9", "--order", "4", "--hcs-order", "3",
+                                            "--method", "sonine",
                                             "--weight", "hcs", "--hcs-linear", "--format", "markdown",
                                             "--digits", "8")),
-    ("cli_table_csv_columns_quantities", _cli("table", "--alpha", "0.5", "--quantities", "eta",
+    ("cli_table_csv_columns_quantities", _cli("table", "--alpha", "0.5", "--quantities", "eta", "--method", "sonine",
                                               "--columns", "alpha,eta,eta_err,converged", "--format", "csv")),
     ("cli_table_csv_tol", _cli("table", "--alpha", "0.3,0.9", "--tol", "1e-3", "--format", "csv")),
     # the value columns of the tables above (their error columns and flags follow the convergence policy)
-    ("cli_table_values_sonine_d3", _cli("table", "--alpha", "0.5,0.9", "--columns", VALUES, "--format", "csv")),
+    ("cli_table_values_sonine_d3", _cli("table", "--alpha", "0.5,0.9", "--columns", VALUES, "--format", "csv",
+                                        "--method", "sonine")),
     ("cli_table_values_sonine_d2_grid", _cli("table", "--alpha", "0.5:1:0.25", "--dim", "2", "--columns", VALUES,
-                                             "--format", "csv")),
+                                             "--format", "csv", "--method", "sonine")),
     ("cli_table_values_first_sonine", _cli("table", "--alpha", "0.3,0.7", "--method", "first-sonine",
                                            "--columns", VALUES, "--format", "csv")),
     ("cli_table_values_modified_sonine", _cli("table", "--alpha", "0.4,0.8", "--method", "modified-sonine",
                                               "--columns", VALUES, "--format", "csv")),
-    ("cli_table_values_sonine_opts", _cli("table", "--alpha", "0.6,0.9", "--order", "4", "--hcs-order", "3",
+    ("cli_table_values_sonine_opts", _cli("table", "--alpha", "0.6,0.9", "--order", "4", "--hcs-order", "3", "--method", "sonine",
                                           "--weight", "hcs", "--hcs-linear", "--columns", VALUES, "--format", "csv",
                                           "--digits", "8")),
     ("convergence_values_eta", _convergence_values([0.5, 0.9], "eta")),
@@ -346,14 +350,15 @@ CASES = [
     ("convergence_values_kappa_hcs", _convergence_values([0.8], "kappa", orders=[1, 2, 3, 4], weight="hcs",
                                                          hcs_order=3)),
     # command line: closed-form in every format
-    ("cli_closed_form_latex_eta", _cli("closed-form", "eta", "--format", "latex")),
+    ("cli_closed_form_latex_eta", _cli("closed-form", "eta", "--format", "latex", "--method", "first-sonine")),
     ("cli_closed_form_sympy_kappa_modified_d2", _cli("closed-form", "kappa", "--method", "modified-sonine",
                                                      "--dim", "2", "--format", "sympy")),
-    ("cli_closed_form_python_mu", _cli("closed-form", "mu", "--format", "python", "--assign", "mu_star")),
+    ("cli_closed_form_python_mu", _cli("closed-form", "mu", "--format", "python", "--assign", "mu_star",
+                                       "--method", "first-sonine")),
     ("cli_closed_form_c_zeta_modified", _cli("closed-form", "zeta", "--method", "modified-sonine",
                                              "--format", "c")),
     ("cli_closed_form_fortran_a2_d2_bare", _cli("closed-form", "a2", "--dim", "2", "--format", "fortran",
-                                                "--bare")),
+                                                "--bare", "--method", "first-sonine")),
     # command line: convergence, methods, dsmc, errors
     ("cli_convergence_eta", _cli("convergence", "eta", "--alpha", "0.5,0.9")),
     ("cli_convergence_a2_d2_orders", _cli("convergence", "a2", "--alpha", "0.7", "--dim", "2", "--orders", "2:6",
@@ -364,7 +369,7 @@ CASES = [
     ("cli_dsmc_text", _cli("dsmc", "--alpha", "0.8", "--particles", "500", "--collisions", "5", "--seed", "1",
                            "--replicas", "2", volatile=True)),
     ("cli_error_bad_alpha", _cli("table", "--alpha", "1.5")),
-    ("cli_error_bad_order", _cli("table", "--alpha", "0.5", "--order", "40")),
+    ("cli_error_bad_order", _cli("table", "--alpha", "0.5", "--order", "40", "--method", "sonine")),
 ]
 
 

@@ -46,6 +46,12 @@ R_ROUND = ("differences of nearly equal numbers (a_k ~ 1e-5, order-to-order chan
            "zeros at alpha = 1")
 R_TEXT = ("error columns, converged flags and notes of the table text follow the policy; its value columns "
           "are pinned by the col_* fields and the cli_table_values_* cases")
+R_EXPLICIT = ("the case names the method that was the default when it was recorded (sonine; first-sonine for "
+              "closed-form), now that the default is converged: the command line differs, the values do not")
+R_HCS_ALONE = ("the transport's cooling state is now solved at order K alone (tables of order K instead of sliced "
+               "from K + 1): differences in the last digits, at most 1e-11 relative, amplified by differences of "
+               "nearly equal numbers")
+R_NEW_METHOD = "the method list gains 'converged' (the default) and the descriptions say how errors are obtained"
 R_RADIAL_BASIS = ("radial transport: the trial functions are orthonormalised in the flux weight x^2 phi (same span); "
                   "this removed a 1e-7 round-off jitter of kappa*, mu* between neighbouring alpha values, and moves "
                   "the values by less than their error estimates (e.g. d = 3 kappa* by 2.3e-7, estimate 1.0e-6)")
@@ -101,7 +107,17 @@ ALLOWED_CHANGES = {
     "cli_dsmc_text": _allow(R_DSMC, "stdout"),
     **{cid: _allow(R_RADIAL_BASIS, "eta", "kappa", "mu", "eta_err", "kappa_err", "mu_err")
        for cid in ("transport_radial_d3_scalar", "transport_radial_d2_level1_array")},
+    "methods": _allow(R_NEW_METHOD, "methods"),
+    "cli_methods": _allow(R_NEW_METHOD, "stdout"),
+    "convergence_values_kappa_hcs": _allow(R_HCS_ALONE, "change"),
 }
+for _cid in ("cli_table_text", "cli_table_csv_comments", "cli_table_markdown_sonine_opts",
+             "cli_table_csv_columns_quantities", "cli_table_values_sonine_d3", "cli_table_values_sonine_d2_grid",
+             "cli_table_values_sonine_opts", "cli_closed_form_latex_eta", "cli_closed_form_python_mu",
+             "cli_closed_form_fortran_a2_d2_bare", "cli_error_bad_order"):
+    ALLOWED_CHANGES[_cid] = list(ALLOWED_CHANGES.get(_cid, [])) + _allow(R_EXPLICIT, "argv")
+ALLOWED_CHANGES["transport_sonine_quantities_kappa_mu_d2"] = (list(ALLOWED_CHANGES["transport_sonine_quantities_kappa_mu_d2"])
+                                                            + _allow(R_HCS_ALONE, "zeta"))
 
 
 def _load_script():
