@@ -30,7 +30,8 @@ import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.dirname(HERE)
-SCRIPTS = ("bench_engine.py", "bench_transport.py", "bench_startup.py", "bench_scale.py", "bench_radial.py")
+SCRIPTS = ("bench_converged.py", "bench_engine.py", "bench_transport.py", "bench_startup.py", "bench_scale.py",
+           "bench_radial.py")
 
 
 # ---------------------------------------------------------------------------------------------
@@ -346,6 +347,13 @@ def _section(data, title, intro):
 
 
 INTROS = {
+    "bench_converged.py": """
+The converged default (`method="converged"`, the shipped certified series of the radial solution):
+10⁶ alpha values with all five quantities and their error bounds against the inline numpy
+first-Sonine formulas (same run), one warm scalar call, the 101-row table of the command line as a
+whole process against `python -c "import numpy"` (interleaved fresh processes), and, for
+comparison, the radial solver run from scratch for a 21-row table.
+""",
     "bench_engine.py": """
 Collision-moment engine and HCS.  *Exact*: every scalar-family moment R[p, j, k] of
 slot 1 (the HCS tables, `collision_moment_exact("scalar", 1, p, j, k, d)`) with p, j, k ≤ 4 and
@@ -464,7 +472,7 @@ def render(all_data, machine, command, dsmc=None):
         "",
     ]
     for name in SCRIPTS:
-        title = {"bench_engine.py": "Engine and HCS", "bench_transport.py": "Transport solver",
+        title = {"bench_converged.py": "Converged default", "bench_engine.py": "Engine and HCS", "bench_transport.py": "Transport solver",
                  "bench_startup.py": "Start-up", "bench_scale.py": "Large tables and memory",
                  "bench_radial.py": "Sonine-free radial solver"}[name]
         parts.append(_section(all_data.get(name), f"{title} (`benchmarks/{name}`)", INTROS[name]))

@@ -262,9 +262,11 @@ def figure(work, data, path=FIGURE):
             ax.semilogy(ck["alpha"], ck[q + "_err"] / scale, "-", lw=0.6, color=colour, alpha=0.5)
         ax.axhline(1e-7, color="k", ls="--", lw=0.8)
         ax.set_xlabel("alpha")
-        ax.set_title(f"d = {dim}: dots |series - fresh solve| / |value|, lines solver estimate")
+        ax.set_title(f"d = {dim}")
     axes[0].set_ylabel("relative deviation (|value| floored at 1e-3 of its maximum)")
     axes[0].legend(ncol=3, fontsize=8, markerscale=4)
+    fig.suptitle("dots: |series - fresh radial solve| / |value| at the check values; lines: the solver's own error "
+                 "estimate; dashed: the 1e-7 target", fontsize=9)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)

@@ -15,7 +15,8 @@ import pytest
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 BENCH = os.path.join(REPO, "benchmarks")
-SCRIPTS = ("bench_engine.py", "bench_transport.py", "bench_startup.py", "bench_scale.py", "bench_radial.py")
+SCRIPTS = ("bench_converged.py", "bench_engine.py", "bench_transport.py", "bench_startup.py", "bench_scale.py",
+           "bench_radial.py")
 RECORD_KEYS = ("label", "median_s", "min_s", "max_s", "runs")
 
 
@@ -77,6 +78,8 @@ def test_script_quick_mode_reports_expected_keys(name, quick_results, tmp_path_f
 
 def test_specific_figures(quick_results, tmp_path_factory):
     """Measured facts the benchmarks report (not the constants they were written with)."""
+    cv = _get(quick_results, "bench_converged.py", tmp_path_factory)["results"]
+    assert cv["cli_table_101"]["heavy_imports"] == "[]"  # the default table loads neither sympy nor scipy
     st = _get(quick_results, "bench_startup.py", tmp_path_factory)["results"]
     assert st["cli_table"]["sympy_imported"] is False  # the CLI table never loads sympy
     assert st["cli_table"]["runs"] >= 3
