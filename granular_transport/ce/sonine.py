@@ -47,29 +47,21 @@ def table_sizes(order, hcs_order, weight):
     return order, order + (hcs_order if weight == "hcs" else 0), hcs_order
 
 
-def sonine_galerkin(alpha, dim, order, hcs_order, weight, hcs_nonlinear, want, state=None, master=None,
-                    evaluated=None, condition=False):
+def sonine_galerkin(alpha, dim, order, hcs_order, weight, hcs_nonlinear, want, state=None, condition=False):
     """eta*, kappa*, mu* (dict) of the ``sonine`` method for a flat float array ``alpha``.
 
-    ``master`` (optional): larger table sizes (order, nmax, kmax) to build once and slice, so that
-    neighbouring orders (error estimates, selection ladder) share one set of tables;
-    ``evaluated`` (optional): those master tables already evaluated at ``alpha``
-    (:func:`evaluate_tables`), so that the neighbouring solves slice arrays instead of
-    re-evaluating polynomials; ``condition``: also return the equilibrated condition number of the
-    Galerkin matrices (:func:`granular_transport.ce.galerkin.equilibrated_condition`) as ``"_cond"``.
+    ``state``: the HCS (a_full, zeta) already solved (default: solved here); ``condition``: also
+    return the equilibrated condition number of the Galerkin matrices
+    (:func:`granular_transport.ce.galerkin.equilibrated_condition`) as ``"_cond"``.
     """
     from granular_transport.ce.galerkin import one_particle_tables_float, transport_galerkin
 
     a_full, zeta = state if state is not None else hcs_state(alpha, dim, hcs_order, hcs_nonlinear)
-    order_t, nmax, K = table_sizes(order, hcs_order, weight)
-    big = master if master is not None else (order_t, nmax, K)
-    if evaluated is None:
-        evaluated = evaluate_tables(alpha, big, dim, want)
-    one = one_particle_tables_float(big[1], big[2], dim)
-    V = evaluated["vector"][:, :order + 1, :nmax + 1, :K + 1] if "vector" in evaluated else None
-    T = evaluated["tensor"][:, :order, :nmax + 1, :K + 1] if "tensor" in evaluated else None
-    res = transport_galerkin(order, a_full, zeta, dim, weight, V, None, T, None, one, want=want,
-                             condition=condition)
+    sizes = table_sizes(order, hcs_order, weight)
+    evaluated = evaluate_tables(alpha, sizes, dim, want)
+    one = one_particle_tables_float(sizes[1], sizes[2], dim)
+    res = transport_galerkin(order, a_full, zeta, dim, weight, evaluated.get("vector"), None,
+                             evaluated.get("tensor"), None, one, want=want, condition=condition)
     res.pop("_xA", None)
     return res, a_full, zeta
 
