@@ -501,6 +501,18 @@ def run_script(name, quick, profile, extra=()):
         return data
 
 
+def write_page(path, page):
+    """Write the page, keeping the block that ``benchmarks/compare_revisions.py`` writes into it."""
+    begin, end = "<!-- BEGIN comparison with an earlier revision", "<!-- END comparison with an earlier revision -->"
+    if os.path.exists(path):
+        with open(path, encoding="utf-8") as fh:
+            old = fh.read()
+        if begin in old and end in old:
+            page = page.rstrip("\n") + "\n\n" + old[old.index(begin):old.index(end) + len(end)] + "\n"
+    with open(path, "w", encoding="utf-8") as fh:
+        fh.write(page)
+
+
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--quick", action="store_true", help="small sizes (smoke test); do not overwrite the docs")
@@ -520,8 +532,7 @@ def main(argv=None):
             saved = json.load(fh)
         page = render(saved["benchmarks"], saved["machine"], saved.get("command", "python benchmarks/run_all.py"),
                       saved.get("dsmc"))
-        with open(output, "w", encoding="utf-8") as fh:
-            fh.write(page)
+        write_page(output, page)
         print(f"wrote {output}", flush=True)
         return 0
     machine = machine_info()
@@ -550,8 +561,7 @@ def main(argv=None):
         machine = dict(saved["machine"], loadavg=saved["machine"]["loadavg"])
     page = render(all_data, machine, command, dsmc)
     if output:
-        with open(output, "w", encoding="utf-8") as fh:
-            fh.write(page)
+        write_page(output, page)
         print(f"wrote {output}", flush=True)
     if args.json:
         with open(args.json, "w") as fh:
