@@ -63,12 +63,15 @@ def vandermonde_columns(t, n, chunk=None):
     return VT
 
 
-def chunked_product(AT, VT, chunk=None):
-    """AT @ VT computed ``chunk`` (default CHUNK) columns at a time, each product the same shape."""
+def chunked_product(V, C, chunk=None):
+    """V @ C computed ``chunk`` (default CHUNK) rows at a time, each product the same shape.
+
+    ``V`` (M', n) with M' a whole number of chunks, ``C`` (n, E); returns (M', E).
+    """
     chunk = chunk or CHUNK
-    out = np.empty((AT.shape[0], VT.shape[1]))
-    for i in range(0, VT.shape[1], chunk):
-        np.matmul(AT, VT[:, i:i + chunk], out=out[:, i:i + chunk])
+    out = np.empty((V.shape[0], C.shape[1]))
+    for i in range(0, V.shape[0], chunk):
+        np.matmul(V[i:i + chunk], C, out=out[i:i + chunk])
     return out
 
 
@@ -129,18 +132,16 @@ class AlphaPoly:
         alpha = np.asarray(alpha, dtype=float)
         c = self.coefficients
         t = 2.0 * alpha.ravel() - 1.0
-        VT = vandermonde_columns(t, c.shape[0])  # (n, M padded to whole chunks)
-        out = chunked_product(self._transposed(), VT)
+        # (M padded to whole chunks, n): one small transposed copy, so that the products below write
+        # the result in its final (alpha, entries) layout
+        V = np.ascontiguousarray(vandermonde_columns(t, c.shape[0]).T)
+        out = chunked_product(V, self._flat())
         if self._quotient is not None:
-            out[self._zero, :t.size] = (t - 1.0)[None, :] * chunked_product(self._transposed_quotient(), VT[:-1])[:, :t.size]
-        return np.ascontiguousarray(out[:, :t.size].T).reshape(alpha.shape + self.shape)
+            out[:t.size, self._zero] = (t - 1.0)[:, None] * chunked_product(np.ascontiguousarray(V[:, :-1]),
+                                                                            self._quotient)[:t.size]
+        return out[:t.size].reshape(alpha.shape + self.shape)
 
-    def _transposed(self):
-        if getattr(self, "_cT", None) is None:
-            self._cT = np.ascontiguousarray(self.coefficients.reshape(self.coefficients.shape[0], -1).T)
-        return self._cT
-
-    def _transposed_quotient(self):
-        if getattr(self, "_qT", None) is None:
-            self._qT = np.ascontiguousarray(self._quotient.T)
-        return self._qT
+    def _flat(self):
+        if getattr(self, "_c2", None) is None:
+            self._c2 = np.ascontiguousarray(self.coefficients.reshape(self.coefficients.shape[0], -1))
+        return self._c2

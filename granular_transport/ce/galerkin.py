@@ -136,7 +136,8 @@ def trial_expansion(family, order, a_full, weight, tables, nmax):
         eye = np.zeros((order, nmax + 1), dtype=a_full.dtype)
         eye[np.arange(order), rows] = 1
         return np.broadcast_to(eye, a_full.shape[:-1] + eye.shape)
-    E0 = np.einsum("...k,kqr->...qr", a_full, C[:K + 1, :nmax + 1, :nmax + 1])  # f0 Psi_q in phi_M Psi_r
+    Cs = C[:K + 1, :nmax + 1, :nmax + 1]
+    E0 = (a_full @ Cs.reshape(K + 1, -1)).reshape(a_full.shape[:-1] + Cs.shape[1:])  # f0 Psi_q in phi_M Psi_r
     E = E0[..., rows, :]
     if family == "vector":
         lam = E0[..., rows, 0] / E0[..., 0:1, 0]
@@ -216,13 +217,14 @@ def transport_galerkin(order, a_full, zeta, dim, weight, V1, V2, T1, T2, tables,
         E = trial_expansion("vector", order, a_full, weight, tables, nmax)
         p = slice(1, order + 1)
         V = V1 if V2 is None else V1 + V2
-        Lfull = cL * np.einsum("...prk,...k->...pr", V[..., p, :, :K + 1], a_full)
+        Lfull = cL * np.matmul(V[..., p, :, :K + 1], a_full[..., None, :, None])[..., 0]
         GA = tables["GA"][p, :nmax + 1]
         GB = tables["GB"][p, :nmax + 1]
         Gv = tables["Gvec"][p, :nmax + 1]
-        MA = np.einsum("...pr,...qr->...pq", Lfull - z * GA, E)
-        MB = np.einsum("...pr,...qr->...pq", Lfull - half * z * GB, E)
-        Gram = np.einsum("pr,...qr->...pq", Gv, E)
+        Et = np.swapaxes(E, -1, -2)
+        MA = (Lfull - z * GA) @ Et
+        MB = (Lfull - half * z * GB) @ Et
+        Gram = Gv @ Et
         bA = np.einsum("pk,...k->...p", tables["SA"][p, :K + 1], a_full)
         xA = solve_linear(MA, bA)
         if condition:
@@ -242,9 +244,9 @@ def transport_galerkin(order, a_full, zeta, dim, weight, V1, V2, T1, T2, tables,
         E = trial_expansion("tensor", order, a_full, weight, tables, nmax)
         p = slice(0, order)
         T = T1 if T2 is None else T1 + T2
-        Lfull = cL * np.einsum("...prk,...k->...pr", T[..., p, :, :K + 1], a_full)
+        Lfull = cL * np.matmul(T[..., p, :, :K + 1], a_full[..., None, :, None])[..., 0]
         GC = tables["GC"][p, :nmax + 1]
-        MC = np.einsum("...pr,...qr->...pq", Lfull - half * z * GC, E)
+        MC = (Lfull - half * z * GC) @ np.swapaxes(E, -1, -2)
         bC = np.einsum("pk,...k->...p", tables["SC"][p, :K + 1], a_full)
         xC = solve_linear(MC, bC)
         if condition:

@@ -109,10 +109,11 @@ def _vandermonde_product(t, CT):
     kernel whatever the batch: a vectorised call equals the scalar calls bit for bit.
     """
     out = np.empty((CT.shape[0], t.size))
+    C = np.ascontiguousarray(CT.T)
     for start in range(0, t.size, _BLOCK):
         tb = t[start:start + _BLOCK]
-        VT = vandermonde_columns(tb, CT.shape[1], CHUNK)
-        out[:, start:start + tb.size] = chunked_product(CT, VT, CHUNK)[:, :tb.size]
+        V = np.ascontiguousarray(vandermonde_columns(tb, CT.shape[1], CHUNK).T)
+        out[:, start:start + tb.size] = chunked_product(V, C, CHUNK)[:tb.size].T
     return out
 
 
