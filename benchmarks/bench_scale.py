@@ -112,66 +112,26 @@ def run(quick=False, profile=True):
     want = ("eta", "kappa", "mu")
     tr = res["transport_first_sonine"]
     res["table_first_sonine"]["dominant"] = "the `transport` call above (the table adds column copies)."
-    try:
-        from granular_transport.symbolic import shipped as fastforms
-    except ImportError:
-        fastforms = None
-    if fastforms is not None:  # closed forms shipped as Chebyshev numerators/denominators
-        names = tuple(want) + ("zeta", "a2")
-        refs = tuple("ref_" + q for q in names)
-        deg_v = fastforms._matrix("first-sonine", 3, names).shape[0] - 1
-        deg_r = fastforms._matrix("first-sonine", 3, refs).shape[0] - 1
-        t_val = timed(lambda: fastforms.evaluate(alpha, "first-sonine", 3, names), rep)
-        res["first_sonine_values_only"] = record(
-            f"  part: fastforms.evaluate of the 5 closed forms (degree {deg_v}), {_n(n)} alpha", t_val, baseline=ibase,
-            dominant="a Chebyshev Vandermonde (`chebvander`) per block of alpha and its matrix product with the "
-                     "numerator/denominator coefficients.")
-        t_ref = timed(lambda: fastforms.evaluate(alpha, "first-sonine", 3, refs), rep)
-        res["first_sonine_error_estimate"] = record(
-            f"  part: fastforms.evaluate of the 5 reference forms for the error estimate (degree {deg_r}), "
-            f"{_n(n)} alpha", t_ref, baseline=ibase,
-            dominant=f"the same kernel at degree {deg_r}: a (block, {deg_r + 1}) Vandermonde times a "
-                     f"({deg_r + 1}, 10) matrix.")
-        # diagnosis of the kernel: the tall-skinny product in both memory layouts, same numbers
-        blk = min(65536, n)
-        V = np.polynomial.chebyshev.chebvander(2 * alpha[:blk] - 1, deg_r)
-        C = fastforms._matrix("first-sonine", 3, refs)
-        nblk = -(-n // blk)
-        t_mm = timed(lambda: [V @ C for _ in range(nblk)], rep * 3)
-        t_mt = timed(lambda: [(C.T @ V.T) for _ in range(nblk)], rep * 3)
-        t_vd = timed(lambda: [np.polynomial.chebyshev.chebvander(2 * alpha[:blk] - 1, deg_r) for _ in range(nblk)],
-                     rep * 3)
-        res["diag_gemm"] = record(f"  diagnosis: {nblk} x (V ({blk}, {deg_r + 1}) @ C ({deg_r + 1}, 10))", t_mm,
-                                  baseline=ibase)
-        res["diag_gemm_transposed"] = record(f"  diagnosis: the same products as C.T @ V.T (output transposed)",
-                                             t_mt, baseline=ibase)
-        res["diag_chebvander"] = record(f"  diagnosis: {nblk} x chebvander({blk} alpha, degree {deg_r})", t_vd,
-                                        baseline=ibase)
-        rest = tr["median_s"] - t_val["median_s"] - t_ref["median_s"]
-        tr["dominant"] = (f"`fastforms.evaluate`: the values ({t_val['median_s']:.3g} s, "
-                          f"{t_val['median_s'] / base['median_s']:.2g}x the inline formulas) and the degree-{deg_r} "
-                          f"reference forms of the error estimate ({t_ref['median_s']:.3g} s); the remaining "
-                          f"{max(rest, 0.0):.3g} s is the error and convergence bookkeeping and output copies "
-                          f"(`_converged`, `_shape`). The kernel is a Chebyshev Vandermonde per block of alpha "
-                          f"({t_vd['median_s']:.3g} s for the degree-{deg_r} blocks) and a tall-skinny matrix "
-                          f"product, whose layout matters on this BLAS: V @ C {t_mm['median_s']:.3g} s, "
-                          f"C.T @ V.T {t_mt['median_s']:.3g} s for the same products.")
-        cum = ("evaluate", "named_with_errors", "chebvander", "_converged", "_shape")
-    else:  # older library: the generic engine path and a sonine N = 2, K = 3 solve as the error estimate
-        from granular_transport.ce.sonine import named_method, sonine_galerkin
+    from granular_transport.symbolic import converged as series
+    from granular_transport.symbolic import shipped as fastforms
 
-        t_named = timed(lambda: named_method(alpha, 3, "first-sonine", want), rep)
-        res["first_sonine_values_only"] = record(
-            f"  part: named_method (the first-Sonine values, {_n(n)} alpha)", t_named, baseline=ibase,
-            dominant="the generic N = 1 Galerkin path (table evaluation, HCS K = 2 solve, einsums).")
-        t_err = timed(lambda: sonine_galerkin(alpha, 3, 2, 3, "maxwellian", True, want), 1 if not quick else rep)
-        res["first_sonine_error_estimate"] = record(
-            f"  part: error estimate sonine_galerkin(N=2, K=3, nonlinear), {_n(n)} alpha", t_err, baseline=ibase,
-            dominant="the nonlinear K = 3 HCS Newton solve (`newton_step`) and the table evaluation.")
-        tr["dominant"] = (f"the error estimate (a sonine N = 2, K = 3 nonlinear solve, {t_err['median_s']:.3g} s) "
-                          f"and the generic Galerkin evaluation of the values ({t_named['median_s']:.3g} s); the "
-                          f"inline formulas take {base['median_s']:.3g} s.")
-        cum = ("named_method", "sonine_galerkin", "solve", "transport_galerkin")
+    names = tuple(want) + ("zeta", "a2")
+    deg_v = fastforms._matrix("first-sonine", 3, names).shape[0] - 1
+    t_val = timed(lambda: fastforms.evaluate(alpha, "first-sonine", 3, names), rep)
+    res["first_sonine_values_only"] = record(
+        f"  part: fastforms.evaluate of the 5 closed forms (degree {deg_v}), {_n(n)} alpha", t_val, baseline=ibase,
+        dominant="a Chebyshev Vandermonde per block of alpha and its matrix product with the "
+                 "numerator/denominator coefficients.")
+    t_ref = timed(lambda: series.evaluate(alpha, 3, names), rep)
+    res["first_sonine_error_estimate"] = record(
+        f"  part: the converged series the error is measured against (symbolic.converged.evaluate), {_n(n)} alpha",
+        t_ref, baseline=ibase, dominant="the Chebyshev basis of the series and one matrix product per chunk.")
+    rest = tr["median_s"] - t_val["median_s"] - t_ref["median_s"]
+    tr["dominant"] = (f"`fastforms.evaluate`: the values ({t_val['median_s']:.3g} s, "
+                      f"{t_val['median_s'] / base['median_s']:.2g}x the inline formulas), the converged series the "
+                      f"error is measured against ({t_ref['median_s']:.3g} s); the remaining {max(rest, 0.0):.3g} s "
+                      "is the error and convergence bookkeeping and output copies.")
+    cum = ("evaluate", "measure", "converged", "shaped")
     if profile:
         key = f'transport({_n(n)} alpha, method="first-sonine")'
         prof[key] = profile_top(lambda: gt.transport(alpha, method="first-sonine", warn=False), n=8,

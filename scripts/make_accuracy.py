@@ -885,11 +885,10 @@ def build_page(cfg, quick, data, runtime, radial_md=""):
     # --- 5
     P.append("## 5. Tolerance-driven selection\n")
     P.append("`transport(alpha, dim, tol=tol)` (all three of η*, κ*, μ*) walks the ladder of "
-             "`granular_transport.selection` per α and returns the first rung meeting `tol`, or, flagged not "
-             "converged, the rung with the smallest relative error estimate. Chosen rung "
-             "(`r.metadata[\"selection\"]`), ✓ converged / ✗ not, and the largest relative error estimate of the three. "
-             "Where the Sonine sequence has stalled (`selection.stalled`), the remaining Sonine rungs are skipped "
-             "for that α.\n")
+             "`granular_transport.selection` per α: the shipped converged series (section 7) where they meet `tol`, "
+             "else the radial solver at level 4, else, flagged not converged, the rung with the smaller relative "
+             "error estimate. Chosen rung (`r.metadata[\"selection\"]`), ✓ converged / ✗ not, and the largest "
+             "relative error estimate of the three.\n")
     header = ["α"] + [f"d = {d}, tol = {tol:g}" for d in cfg["dims"] for tol in cfg["sel_tols"]]
     rows = []
     for i, a in enumerate(cfg["sel_alphas"]):
@@ -910,11 +909,8 @@ def build_page(cfg, quick, data, runtime, radial_md=""):
                      + (f"; not met at α = {alpha_list(bad)} (best available returned, flagged)" if bad else "")
                      + f". Wall time of the call for the whole grid {fmt_time(dt)}.")
     P.append("")
-    P.append("The wall times are indicative only: the grid runs in a process forked after the timings, alongside "
-             "other work. At low α the walk stops early where the Sonine estimates stall "
-             "(`selection.stalled`: from N = 6 on, above 2 tol and not halved over two orders) and those α values "
-             "go straight to the radial rung; the first call builds the collision tables of the orders it tries "
-             "(most of its time), and the second tolerance reuses them.")
+    P.append("The wall times are indicative only (the grid runs alongside other work): the series cost "
+             "microseconds, a level-4 solve about a second per α value.")
     P.append("")
 
     # --- 6

@@ -48,12 +48,14 @@ TRANSPORT = ("eta", "kappa", "mu")
 HCS = ("zeta", "a2", "a3", "tail_slope")
 #: Number of equal alpha bins of the stored envelope of the solver's error estimate.
 BINS = 50
-#: The tail of a series is cut where the dropped coefficients sum to at most CUT * max|g| (a tenth of
-#: the 1e-7 relative target): the series is then as close to the solver as the solver is to itself
-#: from one alpha to the next (its round-off noise, about 1e-9 relative).
-CUT = 1e-8
+#: The tail of a series is cut where the dropped coefficients sum to at most CUT * max|g| (a third of
+#: the 1e-7 relative target; the solver's own round-off noise from one alpha to the next is about
+#: 1e-9 relative).  Measured: CUT = 1e-8 gives certificates up to 0.12 of the target at up to degree 57,
+#: 3e-8 up to 0.29 at up to degree 44 (d = 3: 20 basis functions for eta, kappa, mu, zeta, a2 instead of
+#: 30, which is what the evaluation of 10^6 alpha values costs).
+CUT = 3e-8
 #: A tighter cut for a2 and a3, whose target is absolute (1e-9 around the zero crossing of a2).
-CUT_HCS = 1e-9
+CUT_HCS = 3e-9
 #: The accuracy targets: a deviation at most max(TARGET_REL |value|, TARGET_ABS).
 TARGET_REL, TARGET_ABS = 1e-7, 1e-9
 

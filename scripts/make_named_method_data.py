@@ -1,11 +1,10 @@
 """Generate granular_transport/data/named_methods.json from the exact engine.  Do not edit the JSON.
 
 For the first-Sonine and modified-Sonine methods (d = 2, 3) it stores, for eta*, kappa*, mu*,
-zeta*, a2 and for the reference used by their error estimate (the ``sonine`` Galerkin solution
-with N = 2, linear K = 2 HCS and the same weight), the numerator and denominator of the exact
-rational function of alpha as Chebyshev coefficients in t = 2 alpha - 1, exact ("p/q" strings).
+zeta*, a2, the numerator and denominator of the exact rational function of alpha as Chebyshev
+coefficients in t = 2 alpha - 1, exact ("p/q" strings).
 
-Run:  python scripts/make_named_method_data.py            (a few minutes: exact sympy engine)
+Run:  python scripts/make_named_method_data.py            (under a minute: exact sympy engine)
       python scripts/make_named_method_data.py --check    (regenerate and compare, no write)
 """
 import argparse
@@ -18,7 +17,7 @@ sys.path.insert(0, ROOT)
 
 import sympy  # noqa: E402
 
-from granular_transport.symbolic.closed_forms import closed_form, sonine_linear_closed_form  # noqa: E402
+from granular_transport.symbolic.closed_forms import closed_form  # noqa: E402
 
 OUT = os.path.join(ROOT, "granular_transport", "data", "named_methods.json")
 QUANTITIES = ("eta", "kappa", "mu", "zeta", "a2")
@@ -48,13 +47,10 @@ def rational_entry(expr):
 
 def generate(methods=("first-sonine", "modified-sonine"), dims=(2, 3)):
     data = {"generated_by": "scripts/make_named_method_data.py", "variable": "t = 2 alpha - 1 (Chebyshev T_n)",
-            "reference": "sonine N=2, linear HCS K=2, same weight", "methods": {}}
+            "methods": {}}
     for method in methods:
-        weight = "maxwellian" if method == "first-sonine" else "hcs"
         for dim in dims:
-            ref = sonine_linear_closed_form(dim, weight, 2, 2)
             entry = {q: rational_entry(closed_form(q, method, dim)) for q in QUANTITIES}
-            entry.update({"ref_" + q: rational_entry(ref[q]) for q in QUANTITIES})
             data["methods"].setdefault(method, {})[str(dim)] = entry
     return data
 

@@ -26,12 +26,9 @@ def test_regenerating_first_sonine_values_reproduces_shipped_data():
             assert shipped["methods"]["first-sonine"][str(dim)][q] == fresh, (dim, q)
 
 
-@pytest.mark.slow
-def test_regenerating_first_sonine_with_references_reproduces_shipped_data():
-    # the modified-Sonine references (HCS weight, degree ~50) take minutes: regenerate them with
-    # `python scripts/make_named_method_data.py --check`; CI checks the first-Sonine half in full
-    out = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "make_named_method_data.py"), "--check",
-                          "--methods", "first-sonine"], capture_output=True, text=True, timeout=1200)
+def test_regenerating_the_whole_file_reproduces_shipped_data():
+    out = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "make_named_method_data.py"), "--check"],
+                         capture_output=True, text=True, timeout=1200)
     assert out.returncode == 0, out.stdout + out.stderr
 
 
@@ -45,22 +42,6 @@ def test_data_path_equals_float_engine(method, dim):
         assert np.allclose(fast[q], eng[q], rtol=1e-12, atol=1e-14), q
     assert np.allclose(fast["zeta"], zeta, rtol=1e-12, atol=1e-15)
     assert np.allclose(fast["a2"], a_full[:, 2], rtol=1e-12, atol=1e-15)
-
-
-@pytest.mark.parametrize("dim", [2, 3])
-@pytest.mark.parametrize("method,weight", [("first-sonine", "maxwellian"), ("modified-sonine", "hcs")])
-def test_reference_data_equals_engine(method, weight, dim):
-    """The error-estimate reference: sonine N = 2 with the linear K = 2 HCS, same weight.
-
-    Its rational functions reach degree ~50 (mu*, HCS weight), so float64 evaluation is good to
-    ~1e-11 relative here: ample for an error estimate."""
-    from granular_transport.ce.sonine import sonine_galerkin
-
-    al = np.linspace(0, 1, 101)
-    ref = evaluate(al, method, dim, ("ref_eta", "ref_kappa", "ref_mu"))
-    eng, _, _ = sonine_galerkin(al, dim, 2, 2, weight, False, ("eta", "kappa", "mu"))
-    for q in ("eta", "kappa", "mu"):
-        assert np.allclose(ref["ref_" + q], eng[q], rtol=1e-9, atol=1e-11), q
 
 
 def test_vectorized_function():

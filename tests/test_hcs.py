@@ -130,8 +130,8 @@ def test_not_converged_is_flagged(dim, alpha):
 
 
 def test_error_is_measured_against_the_converged_solution():
-    """a2, a3, zeta*: |value - converged| + the converged error bound; a4..aK: max(|K+1 - K|, |K - (K-1)|,
-    |K - (K-2)|), each order solved on its own (the converged solution has no a4)."""
+    """a2, a3, zeta*: |value - converged| + the converged error bound; a4..aK: the change to order K + 1
+    (the converged solution has no a4)."""
     alpha = np.array([0.2, 0.8, 0.95])
     ref = hcs(alpha, dim=3)
     r = {K: hcs(alpha, dim=3, order=K, warn=False, method="sonine") for K in (2, 3, 4, 5)}
@@ -139,9 +139,8 @@ def test_error_is_measured_against_the_converged_solution():
         expected = np.abs(getattr(r[4], q) - getattr(ref, q)) + getattr(ref, q + "_err")
         np.testing.assert_allclose(getattr(r[4], q + "_err"), expected, rtol=1e-12)
     np.testing.assert_allclose(r[4].coefficients_err[:, :2], np.stack([r[4].a2_err, r[4].a3_err], -1), rtol=0)
-    a4 = {K: (r[K].coefficients[:, 2] if K >= 4 else np.zeros(3)) for K in (2, 3, 5)}
-    expected = np.max([np.abs(a4[K] - r[4].coefficients[:, 2]) for K in (2, 3, 5)], axis=0)
-    np.testing.assert_allclose(r[4].coefficients_err[:, 2], expected, rtol=1e-12)
+    expected = np.abs(r[5].coefficients[:, 2] - r[4].coefficients[:, 2])
+    np.testing.assert_allclose(r[4].coefficients_err[:, 2], expected, rtol=1e-9)
     # the first-Sonine a2 at alpha = 0.2 is off by about 0.03 (docs/comparison.md): measured, not guessed
     assert r[2].a2_err[0] > 0.01
 

@@ -170,24 +170,12 @@ def sonine_distribution(a_full, dim, c):
 
 
 def solve_sequence(alpha_flat, order, dim, nonlinear):
-    """Solve the HCS at ``order`` K, at K + 1 and, independently, at K - 1 and K - 2 (when >= 2).
-
-    K + 1 starts Newton from the order-K solution (padded with zero: the same branch); K - 1 and
-    K - 2 are each solved on their own (homotopy from their linear solution), so that a K solution
-    that has left the physical branch disagrees with them instead of being copied by them.
-    Returns {order: (a_full, zeta, ok)}.
-    """
-    # the order K+1 tables contain those of every lower order (leading blocks): evaluate once, slice
+    """Solve the HCS at ``order`` K and at K + 1 (Newton from the order-K solution, padded with zero:
+    the same branch).  Returns {K: (a_full, zeta, ok, residual), K + 1: (a_full, zeta, ok)}."""
+    # the order K+1 tables contain those of order K (leading blocks): evaluate once, slice
     Q_next = reduced_tables(order + 1, dim)[0](alpha_flat)
-
-    def block(K):
-        return Q_next[:, :K, :K, :K]
-
-    out = {order: solve(alpha_flat, order, dim, nonlinear, Q=block(order), residual=True)}
+    out = {order: solve(alpha_flat, order, dim, nonlinear, Q=Q_next[:, :order, :order, :order], residual=True)}
     x = out[order][0][:, 2:]
     out[order + 1] = solve(alpha_flat, order + 1, dim, nonlinear, Q=Q_next,
                            start=np.concatenate([x, np.zeros((x.shape[0], 1))], axis=1) if nonlinear else None)
-    for K in (order - 1, order - 2):
-        if K >= 2:
-            out[K] = solve(alpha_flat, K, dim, nonlinear, Q=block(K))
     return out

@@ -8,8 +8,9 @@ Error estimates
 ---------------
 eta*, kappa*, mu*, zeta*, a2 and a3: measured, :math:`|v - v_c| + \epsilon_c` against the certified
 converged solution (:mod:`granular_transport.solvers.measured`).  HCS coefficients a4 and higher
-(which the converged solution does not provide): the larger of the change to order K + 1 and the
-distances to the orders K - 1 and K - 2, each solved on its own.
+(which the converged solution does not provide): the change to order K + 1.  On the unphysical
+branch that the homotopy reaches at strong dissipation and K >= 15 (a2 ~ -0.92) that change is
+small, but the measured a2 error is of order 1 and the positivity check fails: never converged.
 
 Solver checks (they reach ``converged``, the warning and the diagnostics)
 -------------------------------------------------------------------------
@@ -75,28 +76,15 @@ def single_as_pair(solve, flat):
 
 
 def hcs_state(flat, dim, order, nonlinear):
-    """HCS at order K with its error estimate and checks: dict of arrays (see module docstring)."""
+    """HCS at order K and K + 1 (continued from K), the change of a_4..a_K, and the checks: dict of arrays."""
     from granular_transport.cooling_state.sonine import positive, solve_sequence
 
     sols = solve_sequence(flat, order, dim, nonlinear)
     a_full, zeta, ok, residual = sols[order]
     a_next, zeta_next, ok_next = sols[order + 1]
     coeffs = a_full[:, 2:]
-    coeffs_err = np.abs(a_next[:, 2:order + 1] - coeffs)
-    zeta_err = np.abs(zeta_next - zeta)
-    a3_err = coeffs_err[:, 1] if order >= 3 else np.abs(a_next[:, 3])
-    for K in (order - 1, order - 2):
-        if K in sols:
-            a_low, zeta_low, _ = sols[K]
-            low = np.zeros_like(coeffs)
-            low[:, :K - 1] = a_low[:, 2:]
-            coeffs_err = np.maximum(coeffs_err, np.abs(coeffs - low))
-            zeta_err = np.maximum(zeta_err, np.abs(zeta - zeta_low))
-            a3_err = coeffs_err[:, 1] if order >= 3 else a3_err
-    return {"a_full": a_full, "zeta": zeta, "a_next": a_next, "zeta_next": zeta_next, "coeffs_err": coeffs_err,
-            "zeta_err": zeta_err, "a3_err": a3_err, "newton_ok": ok & ok_next, "residual": residual,
-            "positive": positive(a_full, dim),
-            "previous": sols[order - 1][:2] if order - 1 in sols else None}
+    return {"a_full": a_full, "zeta": zeta, "coeffs_err": np.abs(a_next[:, 2:order + 1] - coeffs),
+            "newton_ok": ok & ok_next, "residual": residual, "positive": positive(a_full, dim)}
 
 
 def distribution(a_full, dim):
@@ -140,13 +128,12 @@ class Sonine(Method):
         st = hcs_state(flat, dim, order, nonlinear)
         coeffs = st["a_full"][:, 2:]
         values = {"a2": coeffs[:, 0], "a3": coeffs[:, 1] if order >= 3 else np.zeros(flat.size), "zeta": st["zeta"]}
-        errors = {"a2": st["coeffs_err"][:, 0], "a3": st["a3_err"], "zeta": st["zeta_err"]}
+        errors = {}  # a2, a3, zeta: measured below
         est = Estimate(alpha=flat, dim=dim, method=self.name,
                        label=f"HCS Sonine expansion (order={order}, nonlinear={nonlinear})",
                        values=values, errors=errors, options={"order": order, "nonlinear": nonlinear},
-                       error_estimate=(f"a2, a3, zeta: {DESCRIPTION}; a4 and higher: max(|change from order "
-                                       f"{order} to {order + 1}|, |distance to the independently solved orders "
-                                       f"{order - 1} and {order - 2}|)"))
+                       error_estimate=(f"a2, a3, zeta: {DESCRIPTION}; a4 and higher: |change from order "
+                                       f"{order} to {order + 1}|"))
         measure(est, ("a2", "a3", "zeta"))
         est.distribution = distribution(st["a_full"], dim)
         coeffs_err = st["coeffs_err"].copy()
