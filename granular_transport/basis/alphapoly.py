@@ -75,19 +75,6 @@ def chunked_product(V, C, chunk=None):
     return out
 
 
-def chunked_product_columns(AT, VT, chunk=None):
-    """AT @ VT computed ``chunk`` (default CHUNK) columns at a time, each product the same shape.
-
-    ``AT`` (P, n), ``VT`` (n, M') with M' a whole number of chunks; returns (P, M').  The layout for
-    few polynomials at many alpha values (:mod:`granular_transport.symbolic.shipped`).
-    """
-    chunk = chunk or CHUNK
-    out = np.empty((AT.shape[0], VT.shape[1]))
-    for i in range(0, VT.shape[1], chunk):
-        np.matmul(AT, VT[:, i:i + chunk], out=out[:, i:i + chunk])
-    return out
-
-
 class AlphaPoly:
     """A tensor-valued polynomial in alpha.
 

@@ -17,7 +17,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from granular_transport.basis.alphapoly import chunked_product_columns, vandermonde_columns
+from granular_transport.basis.alphapoly import vandermonde_columns
 
 DATA_FILE = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "data", "named_methods.json")
 QUANTITIES = ("eta", "kappa", "mu", "zeta", "a2")
@@ -70,10 +70,10 @@ def _load():
 
 @lru_cache(maxsize=None)
 def _matrix(method, dim, names):
-    """Stack the Chebyshev coefficients of numerators and denominators of ``names`` as columns (cached;
-    read only)."""
+    """The Chebyshev coefficients of the numerators of ``names`` as columns, then of their denominators
+    (cached; read only)."""
     table = _load()
-    polys = [p for n in names for p in table[method, dim, n][:2]]
+    polys = [table[method, dim, n][0] for n in names] + [table[method, dim, n][1] for n in names]
     deg = max(len(p) for p in polys)
     C = np.zeros((deg, len(polys)))
     for j, p in enumerate(polys):
@@ -88,23 +88,29 @@ def _vandermonde_product(t, CT):
     exactly ``CHUNK`` columns (the last padded), so that each alpha value goes through the same BLAS
     kernel whatever the batch: a vectorised call equals the scalar calls bit for bit.
     """
-    out = np.empty((CT.shape[0], t.size))
+    width = -(-t.size // CHUNK) * CHUNK
+    out = np.empty((CT.shape[0], width))
     for start in range(0, t.size, _BLOCK):
         tb = t[start:start + _BLOCK]
         VT = vandermonde_columns(tb, CT.shape[1], CHUNK)
-        out[:, start:start + tb.size] = chunked_product_columns(CT, VT, CHUNK)[:, :tb.size]
-    return out
+        for i in range(0, VT.shape[1], CHUNK):
+            np.matmul(CT, VT[:, i:i + CHUNK], out=out[:, start + i:start + i + CHUNK])
+    return out[:, :t.size]
 
 
 def _rational(t, method, dim, names):
     """Exact rational forms (numerator / denominator from the data) at t = 2 alpha - 1: (names, len(t))."""
     out = _vandermonde_product(t, np.ascontiguousarray(_matrix(method, dim, names).T))
-    vals = out[0::2] / out[1::2]
+    p = len(names)
+    vals = np.divide(out[:p], out[p:], out=out[:p])
     table = _load()
+    tm1 = None
     for i, n in enumerate(names):
         m = table[method, dim, n][2]
         if m:
-            vals[i] *= (t - 1.0) ** m
+            tm1 = t - 1.0 if tm1 is None else tm1
+            for _ in range(m):
+                vals[i] *= tm1
     return vals
 
 
