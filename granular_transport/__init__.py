@@ -24,18 +24,24 @@ from granular_transport.api import closed_form, hcs, method_options, methods, tr
 from granular_transport.results import HCSResult, NotConvergedWarning, TransportResult  # noqa: E402
 from granular_transport.io.table import Table, table  # noqa: E402
 from granular_transport.units import dimensional  # noqa: E402
-from granular_transport.hydro.stability import stability  # noqa: E402
-from granular_transport.hydro.spectrum import spectrum  # noqa: E402
 
 __all__ = ["HCSResult", "NotConvergedWarning", "Table", "TransportResult", "closed_form", "dimensional", "hcs",
            "method_options", "methods", "spectrum", "stability", "table", "transport", "__version__"]
 
 
+#: Loaded on first use (they are not needed by a table or a transport call): name -> (module, attribute).
+_LAZY = {"stability": ("granular_transport.hydro.stability", "stability"),
+         "spectrum": ("granular_transport.hydro.spectrum", "spectrum"),
+         "dsmc": ("granular_transport.dsmc", None)}
+
+
 def __getattr__(name):
-    if name == "dsmc":
+    if name in _LAZY:
         import importlib
 
-        return importlib.import_module("granular_transport.dsmc")
+        module, attr = _LAZY[name]
+        mod = importlib.import_module(module)
+        return mod if attr is None else getattr(mod, attr)
     raise AttributeError(f"module 'granular_transport' has no attribute {name!r}")
 
 

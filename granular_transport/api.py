@@ -17,8 +17,6 @@ from granular_transport.version import __version__
 from granular_transport.estimate import check_tolerances, converged
 from granular_transport.results import (HCS_QUANTITIES, TRANSPORT_QUANTITIES, UNITS, HCSResult, diagnostics_of,
                                         shaped, transport_result, warn_not_converged)
-from granular_transport.symbolic.closed_forms import closed_form
-
 __all__ = ["closed_form", "hcs", "method_options", "methods", "transport"]
 from granular_transport.validate import check_alpha, check_bool, check_dim
 
@@ -34,6 +32,24 @@ HCS_UNITS = {
     "a_k": "dimensionless Sonine coefficients of phi/phi_M",
     "zeta": UNITS["zeta"] + ", eta0 = ((d+2)/8) Gamma(d/2) pi^{-(d-1)/2} sigma^{1-d} (m T)^{1/2}",
 }
+
+
+def closed_form(quantity, method="first-sonine", dim=3):
+    """Closed form of ``quantity`` as a sympy expression in ``alpha``: exact rational functions for
+    ``first-sonine`` and ``modified-sonine``, the certified Chebyshev series for ``converged``.
+
+    See :func:`granular_transport.symbolic.closed_forms.closed_form` for the parameters (loaded on
+    first use, with sympy).
+
+    Examples
+    --------
+    >>> from granular_transport import closed_form
+    >>> closed_form("zeta", "first-sonine", dim=3).subs("alpha", 1)
+    0
+    """
+    from granular_transport.symbolic.closed_forms import closed_form as exact
+
+    return exact(quantity, method=method, dim=dim)
 
 
 def methods(kind=None):
