@@ -14,6 +14,7 @@ Usage::
     python scripts/make_converged.py solve --dim 3        # radial solves -> .converged_work/ (resumable)
     python scripts/make_converged.py fit                  # series + certificate -> the data file
     python scripts/make_converged.py --check              # regenerate everything, compare with the file
+                                                          # (about 25 min: one process per dimension)
 
 ``solve`` is the expensive part (about 0.6 s per alpha value per dimension at level 3; two
 processes, one per dimension, use both cores).  ``fit`` only reads the solves.  ``--check`` solves
@@ -23,6 +24,7 @@ import argparse
 import datetime
 import json
 import os
+import subprocess
 import sys
 import time
 
@@ -362,7 +364,13 @@ def cmd_check(args):
     t0 = time.perf_counter()
     work = tempfile.mkdtemp(prefix="converged_check_")
     ns = argparse.Namespace(level=LEVEL, nodes=NODES, work=work, dim=[2, 3], nodes_only=False)
-    cmd_solve(ns)
+    # one process per dimension, one thread each: both cores, and the solves are independent
+    env = dict(os.environ, GRANULAR_TRANSPORT_THREADS="1")
+    procs = [subprocess.Popen([sys.executable, os.path.abspath(__file__), "solve", "--dim", str(d), "--work", work,
+                               "--level", str(LEVEL), "--nodes", str(NODES)], env=env) for d in (2, 3)]
+    if any(p.wait() for p in procs):
+        print("--check: a solve failed")
+        return 1
     new = build(ns, work)
     with open(OUT) as fh:
         old = json.load(fh)
