@@ -95,12 +95,12 @@ def run(quick=False, profile=True):
                                   baseline=dict(res["import_numpy"], label='python -c "import numpy"'),
                                   ratio_target=1.5, heavy_imports=probe,
                                   note=f"heavy modules imported: {probe}")
-    if not quick:
-        t = _interleaved({"radial": _cli() + ["table", "--alpha", "0:1:0.05", "--method", "radial"]}, 3)["radial"]
-        res["radial_table_21"] = record("granular-transport table --alpha 0:1:0.05 --method radial (whole process)",
-                                        t, target_s=2.0,
-                                        dominant="the collision kernels of the radial discretisation (see the "
-                                                 "radial section): the shipped series make this the slow path")
+    args = ["table", "--alpha", "0:1:0.05", "--method", "radial"] if not quick else \
+        ["table", "--alpha", "0:1:0.5", "--method", "radial", "--level", "1"]  # smoke run: 3 rows, level 1
+    t = _interleaved({"radial": _cli() + args}, 1 if quick else 3)["radial"]
+    res["radial_table_21"] = record(f"granular-transport {' '.join(args)} (whole process)", t, target_s=2.0,
+                                    dominant="the collision kernels of the radial discretisation (see the radial "
+                                             "section): the shipped series make this the slow path")
     return res, {}
 
 

@@ -57,8 +57,9 @@ def vandermonde_columns(t, n, chunk=None):
     VT[0] = 1.0
     if n > 1:
         VT[1, :t.size] = t
+    t2 = 2.0 * VT[1] if n > 2 else None
     for k in range(2, n):
-        np.multiply(2.0 * VT[1], VT[k - 1], out=VT[k])
+        np.multiply(t2, VT[k - 1], out=VT[k])
         VT[k] -= VT[k - 2]
     return VT
 
