@@ -58,7 +58,7 @@ def select(alpha_arr, dim, tol, want, warn=True):
     warn : bool
         Warn where the tolerance is not met.
     """
-    from granular_transport.estimate import Estimate, converged
+    from granular_transport.estimate import Estimate, converged, no_reasons
     from granular_transport.results import UNITS, transport_result, warn_not_converged
     from granular_transport.validate import check_positive_float
 
@@ -71,7 +71,7 @@ def select(alpha_arr, dim, tol, want, warn=True):
     names = tuple(q for q in ("eta", "kappa", "mu") if q in want) + ("zeta", "a2")
     values = {q: np.full(n, np.nan) for q in names}
     errors = {q: np.full(n, np.inf) for q in names}
-    reasons = np.full(n, "", dtype=object)
+    reasons = no_reasons(n)
     solver_ok = np.zeros(n, dtype=bool)
     best = np.full(n, np.inf)
     chosen = np.empty(n, dtype=object)
