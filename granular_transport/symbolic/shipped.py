@@ -23,7 +23,7 @@ DATA_FILE = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file_
 QUANTITIES = ("eta", "kappa", "mu", "zeta", "a2")
 _BLOCK = 65536
 #: Columns per matrix product (fixed: batch-independent results; a multiple divides _BLOCK).
-CHUNK = 256
+CHUNK = 1024
 
 
 def exact_division_by_t_minus_one(c):
