@@ -57,7 +57,7 @@ def _name(quantity, dim, name=None):
     return f"{quantity}_star_d{dim}" if quantity not in ("a2", "a3") else f"{quantity}_d{dim}"
 
 
-def _factor_text(kind, lang):
+def _factor_text(kind):
     if kind == "1":
         return None
     return {"1-alpha": "(1.0 - alpha)", "1-alpha^2": "(1.0 - alpha*alpha)"}[kind]
@@ -75,7 +75,7 @@ def python_code(quantity, dim, name=None):
              "    for ck in c[:0:-1]:",
              "        b1, b2 = ck + t2 * b1 - b2, b1",
              "    s = c[0] + 0.5 * t2 * b1 - b2"]
-    f = _factor_text(kind, "python")
+    f = _factor_text(kind)
     expr = "s" if f is None else f"{f} * s"
     lines.append(f"    return {repr(off) + ' + ' if off else ''}{expr}")
     return "\n".join(lines)
@@ -85,7 +85,7 @@ def c_code(quantity, dim, name=None):
     quantity, dim, rep, coef, kind, off = _series(quantity, dim)
     name = _name(quantity, dim, name)
     n = len(coef)
-    f = _factor_text(kind, "c")
+    f = _factor_text(kind)
     expr = "s" if f is None else f"{f} * s"
     body = "\n".join(f"        {x!r}," for x in coef)
     return "\n".join([

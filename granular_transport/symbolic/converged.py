@@ -86,8 +86,9 @@ class Representation:
     def evaluate_scalar(self, alpha, names):
         """(values, errors) as lists of Python floats at one Python float ``alpha`` in [0, 1].
 
-        Pure Python on cached rows (a scalar call costs microseconds); the same series as
-        :meth:`evaluate`, summed in another order (equal to about 1e-15 relative).
+        Pure Python on cached rows (a scalar call costs microseconds); :meth:`evaluate` uses it for
+        batches of at most ``SMALL`` values; larger batches sum the same series in another order
+        (equal to about 1e-15 relative).
         """
         plan = self._plans.get(names)
         if plan is None:
@@ -108,35 +109,32 @@ class Representation:
 
     def evaluate(self, alpha, names=QUANTITIES):
         """(values, errors): arrays (len(names), n) at the flat float array ``alpha``."""
+        names = tuple(names)
+        n = alpha.size
+        if n <= SMALL:  # Python floats (evaluate_scalar): no per-degree numpy calls on tiny arrays
+            pairs = [self.evaluate_scalar(a, names) for a in alpha.tolist()]
+            return (np.array([v for v, _ in pairs]).T.reshape(len(names), n),
+                    np.array([e for _, e in pairs]).T.reshape(len(names), n))
         cols = self.columns(names)
         K = max(self.degree[q] for q in names) + 1
         CT = np.ascontiguousarray(self.C[:K, cols].T)  # (Q, K)
-        n = alpha.size
         vals = np.empty((len(cols), n))
-        if n <= SMALL:  # the basis in Python floats: no per-degree numpy calls on tiny arrays
-            for i, a in enumerate(alpha.tolist()):
-                t2 = 4.0 * a - 2.0
-                b = [1.0, 0.5 * t2]
-                for _ in range(2, K):
-                    b.append(t2 * b[-1] - b[-2])
-                vals[:, i] = CT @ b[:K]
-        else:
-            B = np.empty((K, min(n, CHUNK)))
-            for s in range(0, n, CHUNK):
-                a = alpha[s:s + CHUNK]
-                m = a.size
-                Bm = B[:, :m]
-                t2 = np.multiply(a, 4.0, out=Bm[min(1, K - 1)])
-                t2 -= 2.0
-                if K > 2:
-                    t2 = t2.copy()
-                Bm[0] = 1.0
-                if K > 1:
-                    Bm[1] *= 0.5
-                for k in range(2, K):
-                    np.multiply(t2, Bm[k - 1], out=Bm[k])
-                    Bm[k] -= Bm[k - 2]
-                np.matmul(CT, Bm, out=vals[:, s:s + m])
+        B = np.empty((K, min(n, CHUNK)))
+        for s in range(0, n, CHUNK):
+            a = alpha[s:s + CHUNK]
+            m = a.size
+            Bm = B[:, :m]
+            t2 = np.multiply(a, 4.0, out=Bm[min(1, K - 1)])
+            t2 -= 2.0
+            if K > 2:
+                t2 = t2.copy()
+            Bm[0] = 1.0
+            if K > 1:
+                Bm[1] *= 0.5
+            for k in range(2, K):
+                np.multiply(t2, Bm[k - 1], out=Bm[k])
+                Bm[k] -= Bm[k - 2]
+            np.matmul(CT, Bm, out=vals[:, s:s + m])
         for i, j in enumerate(cols):
             kind = self.factor[j]
             if kind == "1-alpha":
@@ -150,7 +148,6 @@ class Representation:
         for i, j in enumerate(cols):
             np.take(self.err_bins[:, j], idx, out=errs[i], mode="clip")
         return vals, errs
-
 
     def distribution(self, alpha):
         """The HCS distribution at the flat float array ``alpha``: a callable c -> (n, c.size)
