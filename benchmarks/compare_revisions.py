@@ -3,17 +3,20 @@
 Usage::
 
     git worktree add /tmp/old <commit>
-    python benchmarks/compare_revisions.py --old /tmp/old [--scripts bench_transport.py,bench_scale.py]
+    python benchmarks/compare_revisions.py --old /tmp/old [--scripts bench_transport.py,bench_scale.py] [--repeat 5]
 
 Each script of each checkout runs in its own fresh process with that checkout first on PYTHONPATH
-(the two runs alternate script by script, so that a change of load hits both); the figures with the
-same key are paired and their ratio new / old printed as a Markdown table, and written into
+(the two runs alternate script by script, so that a change of load hits both; with ``--repeat R``
+the whole comparison is made R times, the order old/new swapped every other round). The figures
+with the same key are paired; the ratio new / old of each round is formed and the median of the
+R ratios (with their range) printed as a Markdown table, and written into
 ``docs/performance.md`` between the markers below (``--no-write`` to leave the page alone).
 Benchmarks whose definition changed between the checkouts say so in their label.
 """
 import argparse
 import json
 import os
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -43,26 +46,42 @@ def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--old", required=True, help="path of the older checkout")
     p.add_argument("--scripts", default="bench_transport.py,bench_scale.py,bench_engine.py")
+    p.add_argument("--repeat", type=int, default=1, help="number of rounds (median of the per-round ratios)")
     p.add_argument("--no-write", action="store_true")
     args = p.parse_args(argv)
+    if args.repeat < 1:
+        p.error("--repeat must be a positive integer")
     tmp = tempfile.mkdtemp()
-    rows = []
-    for script in args.scripts.split(","):
-        old = run(args.old, script, os.path.join(tmp, "old_" + script + ".json"))
-        new = run(REPO, script, os.path.join(tmp, "new_" + script + ".json"))
-        for key, rec in new["results"].items():
-            if key in old["results"]:
-                o = old["results"][key]
-                rows.append((script, key, o["label"], rec["label"], o["median_s"], rec["median_s"],
-                             old["loadavg_before"], new["loadavg_before"]))
+    rounds = {}  # (script, key) -> list of (old median, new median), one per round
+    labels = {}
+    for r in range(args.repeat):
+        for script in args.scripts.split(","):
+            order = [("old", args.old), ("new", REPO)]
+            if r % 2:
+                order.reverse()
+            res = {name: run(path, script, os.path.join(tmp, f"{name}_{r}_{script}.json"))
+                   for name, path in order}
+            for key, rec in res["new"]["results"].items():
+                if key in res["old"]["results"]:
+                    o = res["old"]["results"][key]
+                    labels[(script, key)] = (o["label"], rec["label"])
+                    rounds.setdefault((script, key), []).append((o["median_s"], rec["median_s"]))
+        print(f"round {r + 1}/{args.repeat} done", file=sys.stderr)
     lines = [BEGIN, "", "## Against an earlier revision", "",
-             f"`python benchmarks/compare_revisions.py --old <checkout of {commit(args.old)}>` at {commit(REPO)}: the "
-             "same benchmark scripts of both revisions, alternating in one session, medians; ratio = new / old "
-             "(below 1.1: not more than 10 % slower).", "",
-             "| script | figure | old label | new label | old [s] | new [s] | new / old |", "|---|---|---|---|---|---|---|"]
-    for script, key, lo, ln, to, tn, _, _ in rows:
+             f"`python benchmarks/compare_revisions.py --old <checkout of {commit(args.old)}> --repeat {args.repeat}` "
+             f"at {commit(REPO)}: the same benchmark scripts of both revisions, alternating in one session; each "
+             f"round gives a median per figure and a ratio new / old; the table shows the median over the "
+             f"{args.repeat} round(s) of the old and new medians and of the ratios, and the range of the ratios "
+             "(ratio below 1.1: not more than 10 % slower).", "",
+             "| script | figure | old label | new label | old [s] | new [s] | new / old (median) | range |",
+             "|---|---|---|---|---|---|---|---|"]
+    for (script, key), pairs in rounds.items():
+        lo, ln = labels[(script, key)]
+        ratios = sorted(n / o for o, n in pairs)
+        to = statistics.median(o for o, _ in pairs)
+        tn = statistics.median(n for _, n in pairs)
         lines.append(f"| {script} | {key} | {lo} | {ln if ln != lo else '(same)'} | {to:.4g} | {tn:.4g} | "
-                     f"{tn / to:.2f} |")
+                     f"{statistics.median(ratios):.2f} | {ratios[0]:.2f}–{ratios[-1]:.2f} |")
     lines += ["", END]
     text = "\n".join(lines)
     print(text)

@@ -215,3 +215,80 @@ def transport_result(est, shape, want, conv, judged, meta):
         converged=shaped(all_ok, shape), converged_by={q: shaped(conv[q], shape) for q in judged},
         method=est.method, dim=est.dim, order=opts.get("order", opts.get("level")), hcs_order=opts.get("hcs_order"),
         weight=opts.get("weight"), metadata=meta, diagnostics=diagnostics_of(est, shape))
+
+
+#: The dense-gas quantities of :class:`DenseTransportResult`, as attribute names (``lambda_``: the
+#: bulk viscosity; ``lambda`` is a Python keyword) in the order of :meth:`DenseTransportResult.as_dict`.
+DENSE_FIELDS = ("p", "zeta0", "zeta_U", "eta", "eta_k", "lambda_", "kappa", "kappa_k", "mu", "mu_k")
+
+
+@dataclass
+class DenseTransportResult:
+    """Navier-Stokes coefficients of a moderately dense granular gas (Enskog theory), with errors.
+
+    Reduced units of ``docs/enskog.md`` §1: those of the dilute elastic gas at the same n and T.
+
+    Attributes
+    ----------
+    alpha, phi : float or numpy.ndarray
+        Restitution coefficient [-] and packing fraction [-] (broadcast together).
+    chi, dlnchi_dphi : float or numpy.ndarray
+        Contact value of the pair distribution and d ln chi / d phi [-] used.
+    p : float or numpy.ndarray
+        Pressure p/(nT) [-].
+    zeta0, zeta_U : float or numpy.ndarray
+        Cooling rate zeta0/nu0 and its first-order coefficient (zeta = zeta0 + zeta_U div U) [-].
+    eta, eta_k : float or numpy.ndarray
+        Shear viscosity eta/eta0 and its kinetic part [-].
+    lambda_ : float or numpy.ndarray
+        Bulk viscosity lambda/eta0 [-] (P = p I - eta(grad U + grad U^T - (2/d) div U I) - lambda div U I).
+    kappa, kappa_k : float or numpy.ndarray
+        Thermal conductivity kappa/kappa0 and its kinetic part [-].
+    mu, mu_k : float or numpy.ndarray
+        Density-gradient heat-flux coefficient n mu/(T kappa0) and its kinetic part [-].
+    a2 : float or numpy.ndarray
+        HCS a2 [-] (independent of phi).
+    errors : dict
+        Quantity name (``"lambda"`` for the bulk viscosity) -> absolute error bound, shaped like the values.
+    converged : bool or numpy.ndarray
+        eta, kappa, mu (or the requested quantities) within ``rtol``/``atol``.
+    converged_by : dict
+        Per judged quantity.
+    method, dim, chi_model
+        What was computed.
+    metadata, diagnostics : dict
+    """
+
+    alpha: object
+    phi: object
+    chi: object
+    dlnchi_dphi: object
+    p: object
+    zeta0: object
+    zeta_U: object
+    eta: object
+    eta_k: object
+    lambda_: object
+    kappa: object
+    kappa_k: object
+    mu: object
+    mu_k: object
+    a2: object
+    errors: dict
+    converged: object
+    converged_by: dict
+    method: str
+    dim: int
+    chi_model: str
+    metadata: dict = field(default_factory=dict)
+    diagnostics: dict = field(default_factory=dict)
+
+    def as_dict(self):
+        """Flat mapping of column name to value: alpha, phi, chi, the quantities, their errors, converged."""
+        out = {"alpha": self.alpha, "phi": self.phi, "chi": self.chi, "dlnchi_dphi": self.dlnchi_dphi, "a2": self.a2}
+        for f in DENSE_FIELDS:
+            out[f.rstrip("_")] = getattr(self, f)
+        for f in DENSE_FIELDS:
+            out[f.rstrip("_") + "_err"] = self.errors[f.rstrip("_")]
+        out["converged"] = self.converged
+        return out

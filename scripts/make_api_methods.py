@@ -18,11 +18,11 @@ def block():
 
     lines = ["", "| method | computes | description |", "|---|---|---|"]
     for name, m in solvers.REGISTRY.items():
-        kinds = ", ".join(k for k in ("hcs", "transport") if m.provides(k))
+        kinds = ", ".join(k for k in ("hcs", "transport", "dense") if m.provides(k))
         lines.append(f"| `{name}` | {kinds} | {m.description} |")
     lines.append("")
     for name, m in solvers.REGISTRY.items():
-        for kind in ("hcs", "transport"):
+        for kind in ("hcs", "transport", "dense"):
             opts = getattr(m, kind + "_options")
             if opts is None:
                 continue

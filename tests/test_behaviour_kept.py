@@ -58,6 +58,9 @@ R_RADIAL_BASIS = ("radial transport: the trial functions are orthonormalised in 
 R_DSMC = ("the DSMC command runs the compiled kernel when numba is installed (backend 'auto'), whose random "
           "stream is its own; dsmc_hcs_* (backend 'numpy') reproduce the recording exactly")
 
+R_DENSE_UNITS = ("dimensional() converts the dense-gas quantities too (p, zeta0, zeta_U, lambda_ and the kinetic "
+                 "parts): its units dictionary names their SI units; the converted values are unchanged")
+
 
 def _allow(reason, *fields):
     return [(f, reason) for f in fields]
@@ -110,6 +113,8 @@ ALLOWED_CHANGES = {
     "methods": _allow(R_NEW_METHOD, "methods"),
     "cli_methods": _allow(R_NEW_METHOD, "stdout"),
     "convergence_values_kappa_hcs": _allow(R_HCS_ALONE, "change"),
+    "dimensional": _allow(R_DENSE_UNITS, *(f"{u}.{q}" for u in ("dim2_units", "from_result_units", "kelvin_units")
+                                           for q in ("eta_k", "kappa_k", "lambda_", "mu_k", "p", "zeta0", "zeta_U"))),
 }
 for _cid in ("cli_table_text", "cli_table_csv_comments", "cli_table_markdown_sonine_opts",
              "cli_table_csv_columns_quantities", "cli_table_values_sonine_d3", "cli_table_values_sonine_d2_grid",

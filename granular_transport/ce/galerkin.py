@@ -184,6 +184,64 @@ def equilibrated_condition(M):
     return np.abs(A).sum(axis=-2).max(axis=-1) * np.abs(inv).sum(axis=-2).max(axis=-1)
 
 
+def galerkin_systems(order, a_full, zeta, dim, weight, V, T, tables):
+    r"""The Galerkin matrices, dilute sources and flux functionals that :func:`transport_galerkin` solves.
+
+    With trial coefficients x (trial functions :math:`\sum_q x_q\sum_r E_{qr}\phi_M\Psi_r`) the
+    projections on the test polynomials p of the scaled equations (module docstring) read
+    :math:`M_A x_A = b_A`, :math:`M_B x_B = b_B + \zeta^*\,\mathrm{Gram}\,x_A`, :math:`M_C x_C = b_C`, and
+    :math:`\kappa^* = \mathrm{pref}\,x_A\cdot\mathrm{flux}` (likewise :math:`\mu^*`, :math:`\eta^*`).
+
+    Parameters
+    ----------
+    order, a_full, zeta, dim, weight, tables
+        As in :func:`transport_galerkin`.
+    V, T : arrays (..., p, r, k) or None
+        Slot-summed vector and tensor collision tables (None: that family is not built).
+
+    Returns
+    -------
+    dict
+        ``"vector"`` (if V is given): ``E`` (..., N, nmax+1), ``MA``, ``MB``, ``Gram`` (..., N, N),
+        ``bA``, ``bB`` (..., N; ``bB`` without the coupling to A), ``flux`` (..., N), ``pref``;
+        ``"tensor"`` (if T is given): ``E``, ``MC``, ``bC``, ``flux``, ``pref``.  Test polynomials
+        p = 1..N (vector) and 0..N-1 (tensor).
+    """
+    K = a_full.shape[-1] - 1
+    d = dim
+    cL = -(d + 2) * Fraction(1, 4) if a_full.dtype == object else -(d + 2) / 4.0
+    half = Fraction(1, 2) if a_full.dtype == object else 0.5
+    z = zeta[..., None, None]
+    out = {}
+    if V is not None:
+        nmax = V.shape[-2] - 1
+        E = trial_expansion("vector", order, a_full, weight, tables, nmax)
+        p = slice(1, order + 1)
+        Lfull = cL * np.matmul(V[..., p, :, :K + 1], a_full[..., None, :, None])[..., 0]
+        GA = tables["GA"][p, :nmax + 1]
+        GB = tables["GB"][p, :nmax + 1]
+        Gv = tables["Gvec"][p, :nmax + 1]
+        Et = np.swapaxes(E, -1, -2)
+        out["vector"] = {
+            "E": E, "MA": (Lfull - z * GA) @ Et, "MB": (Lfull - half * z * GB) @ Et, "Gram": Gv @ Et,
+            "bA": np.einsum("pk,...k->...p", tables["SA"][p, :K + 1], a_full),
+            "bB": np.einsum("pk,...k->...p", tables["SB"][p, :K + 1], a_full),
+            "flux": np.einsum("...qr,r->...q", E, tables["Kvec"][:nmax + 1]),
+            "pref": -4 * (d - 1) * (Fraction(1, d * d * (d + 2)) if a_full.dtype == object else 1.0 / (d * d * (d + 2)))}
+    if T is not None:
+        nmax = T.shape[-2] - 1
+        E = trial_expansion("tensor", order, a_full, weight, tables, nmax)
+        p = slice(0, order)
+        Lfull = cL * np.matmul(T[..., p, :, :K + 1], a_full[..., None, :, None])[..., 0]
+        GC = tables["GC"][p, :nmax + 1]
+        out["tensor"] = {
+            "E": E, "MC": (Lfull - half * z * GC) @ np.swapaxes(E, -1, -2),
+            "bC": np.einsum("pk,...k->...p", tables["SC"][p, :K + 1], a_full),
+            "flux": np.einsum("...qr,r->...q", E, tables["Kten"][:nmax + 1]),
+            "pref": -2 * (Fraction(1, (d - 1) * (d + 2)) if a_full.dtype == object else 1.0 / ((d - 1) * (d + 2)))}
+    return out
+
+
 def transport_galerkin(order, a_full, zeta, dim, weight, V1, V2, T1, T2, tables, want=("eta", "kappa", "mu"),
                        condition=False):
     """Solve the Galerkin systems; returns a dict with any of eta, kappa, mu (batched like zeta).
@@ -205,55 +263,31 @@ def transport_galerkin(order, a_full, zeta, dim, weight, V1, V2, T1, T2, tables,
     condition : bool
         Also return ``out["_cond"]``, the largest :func:`equilibrated_condition` of the matrices solved.
     """
-    K = a_full.shape[-1] - 1
-    d = dim
-    cL = -(d + 2) * Fraction(1, 4) if a_full.dtype == object else -(d + 2) / 4.0
-    half = Fraction(1, 2) if a_full.dtype == object else 0.5
-    z = zeta[..., None, None]
+    vec = "kappa" in want or "mu" in want
+    V = None if not vec else (V1 if V2 is None else V1 + V2)
+    T = None if "eta" not in want else (T1 if T2 is None else T1 + T2)
+    sy = galerkin_systems(order, a_full, zeta, dim, weight, V, T, tables)
     out = {}
     conds = []
-    if "kappa" in want or "mu" in want:
-        nmax = V1.shape[-2] - 1
-        E = trial_expansion("vector", order, a_full, weight, tables, nmax)
-        p = slice(1, order + 1)
-        V = V1 if V2 is None else V1 + V2
-        Lfull = cL * np.matmul(V[..., p, :, :K + 1], a_full[..., None, :, None])[..., 0]
-        GA = tables["GA"][p, :nmax + 1]
-        GB = tables["GB"][p, :nmax + 1]
-        Gv = tables["Gvec"][p, :nmax + 1]
-        Et = np.swapaxes(E, -1, -2)
-        MA = (Lfull - z * GA) @ Et
-        MB = (Lfull - half * z * GB) @ Et
-        Gram = Gv @ Et
-        bA = np.einsum("pk,...k->...p", tables["SA"][p, :K + 1], a_full)
-        xA = solve_linear(MA, bA)
+    if vec:
+        s = sy["vector"]
+        xA = solve_linear(s["MA"], s["bA"])
         if condition:
-            conds.append(equilibrated_condition(MA))
-        flux = np.einsum("...qr,r->...q", E, tables["Kvec"][:nmax + 1])
-        pref = -4 * (d - 1) * (Fraction(1, d * d * (d + 2)) if a_full.dtype == object else 1.0 / (d * d * (d + 2)))
-        out["kappa"] = pref * np.einsum("...q,...q->...", xA, flux)
+            conds.append(equilibrated_condition(s["MA"]))
+        out["kappa"] = s["pref"] * np.einsum("...q,...q->...", xA, s["flux"])
         if "mu" in want:
-            bB = np.einsum("pk,...k->...p", tables["SB"][p, :K + 1], a_full) + zeta[..., None] * np.einsum("...pq,...q->...p", Gram, xA)
-            xB = solve_linear(MB, bB)
+            bB = s["bB"] + zeta[..., None] * np.einsum("...pq,...q->...p", s["Gram"], xA)
+            xB = solve_linear(s["MB"], bB)
             if condition:
-                conds.append(equilibrated_condition(MB))
-            out["mu"] = pref * np.einsum("...q,...q->...", xB, flux)
+                conds.append(equilibrated_condition(s["MB"]))
+            out["mu"] = s["pref"] * np.einsum("...q,...q->...", xB, s["flux"])
         out["_xA"] = xA
-    if "eta" in want:
-        nmax = T1.shape[-2] - 1
-        E = trial_expansion("tensor", order, a_full, weight, tables, nmax)
-        p = slice(0, order)
-        T = T1 if T2 is None else T1 + T2
-        Lfull = cL * np.matmul(T[..., p, :, :K + 1], a_full[..., None, :, None])[..., 0]
-        GC = tables["GC"][p, :nmax + 1]
-        MC = (Lfull - half * z * GC) @ np.swapaxes(E, -1, -2)
-        bC = np.einsum("pk,...k->...p", tables["SC"][p, :K + 1], a_full)
-        xC = solve_linear(MC, bC)
+    if T is not None:
+        s = sy["tensor"]
+        xC = solve_linear(s["MC"], s["bC"])
         if condition:
-            conds.append(equilibrated_condition(MC))
-        flux = np.einsum("...qr,r->...q", E, tables["Kten"][:nmax + 1])
-        pref = -2 * (Fraction(1, (d - 1) * (d + 2)) if a_full.dtype == object else 1.0 / ((d - 1) * (d + 2)))
-        out["eta"] = pref * np.einsum("...q,...q->...", xC, flux)
+            conds.append(equilibrated_condition(s["MC"]))
+        out["eta"] = s["pref"] * np.einsum("...q,...q->...", xC, s["flux"])
     if condition:
         out["_cond"] = np.max(conds, axis=0) if conds else np.zeros(np.shape(zeta))
     return out

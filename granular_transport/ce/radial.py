@@ -140,8 +140,62 @@ def prepare(alphas, dim, levels=(DEFAULT_LEVEL - 1, DEFAULT_LEVEL), lam=None, hc
             KERNELS.put(_kernel_key(a, dim, n, cmax, mt, lam), arr)
 
 
-def solve_transport_level(alpha, dim, level_spec, lam=None):
-    """Solve for A, B, C at one resolution ((N, M, cmax), M_t); returns a dict of values and coefficients."""
+@dataclass
+class TransportSystem:
+    """The discretised A, B, C equations at one alpha and resolution (:func:`transport_system`).
+
+    Attributes
+    ----------
+    hcs : dict
+        The HCS solution of :func:`radial.solve_level` (``disc``, ``theta``, ``zeta``, ``a2``, ...).
+    f : numpy.ndarray
+        W_a phi(c_a) on the speed nodes (radial weights included).
+    x : numpy.ndarray
+        c_a^2.
+    S, XS : numpy.ndarray
+        Test factors s_p(x_a) and x s_p'(x_a), shape (M_t, N).
+    Bq : numpy.ndarray
+        Trial radial factors on the nodes, shape (N, M_t) (orthonormal in the weight f x^2).
+    MA, MB, MC : numpy.ndarray
+        Matrices of the A, B (first row: the zero-momentum constraint) and C equations.
+    zeta : float
+        zeta* of the HCS.
+    """
+
+    hcs: dict
+    f: np.ndarray
+    x: np.ndarray
+    S: np.ndarray
+    XS: np.ndarray
+    Bq: np.ndarray
+    MA: np.ndarray
+    MB: np.ndarray
+    MC: np.ndarray
+    zeta: float
+
+    def solve_vector(self, matrix, rhs):
+        """Coefficients of the vector-sector solution with right-hand side ``rhs`` (row 0: momentum, set to 0)."""
+        r = np.array(rhs, dtype=float)
+        r[0] = 0.0
+        return np.linalg.solve(matrix, r)
+
+    def a_source(self, u):
+        """Right-hand side of the B equation from a vector solution c u(x) phi: int x s_p u phi."""
+        return (self.S * (self.f * self.x)) @ (self.Bq @ u)
+
+    def vector_flux(self, u):
+        """kappa*-type flux -4(d-1)/(d^2(d+2)) int x^2 u phi of the vector solution c u(x) phi."""
+        d = self.hcs["disc"].dim
+        return -4.0 * (d - 1) / (d * d * (d + 2)) * (self.f * self.x * self.x) @ (self.Bq @ u)
+
+    def tensor_flux(self, u):
+        """eta*-type flux -2/(d(d+2)) int x^2 u phi of the tensor solution D(c) u(x) phi."""
+        d = self.hcs["disc"].dim
+        return -2.0 / (d * (d + 2)) * (self.f * self.x * self.x) @ (self.Bq @ u)
+
+
+def transport_system(alpha, dim, level_spec, lam=None):
+    """Assemble the A, B, C equations at one resolution ((N, M, cmax), M_t) (module docstring)."""
     lam = LAMBDA if lam is None else float(lam)
     hcs_res, mt = level_spec
     n, m, cmax = hcs_res
@@ -166,28 +220,31 @@ def solve_transport_level(alpha, dim, level_spec, lam=None):
     ZA = -zeta * ((S + XS) * (f * x)) @ Bq
     ZB = -0.5 * zeta * ((S + 2.0 * XS) * (f * x)) @ Bq
     ZC = -0.5 * zeta * (d - 1) / d * ((S + 2.0 * XS) * (f * x * x)) @ Bq
+    cons = (f * x) @ Bq  # momentum constraint row
+    MA = Lv + ZA
+    MA[0] = cons
+    MB = Lv + ZB
+    MB[0] = cons
+    return TransportSystem(hcs=h, f=f, x=x, S=S, XS=XS, Bq=Bq, MA=MA, MB=MB, MC=Lt + ZC, zeta=zeta)
+
+
+def solve_transport_level(alpha, dim, level_spec, lam=None):
+    """Solve for A, B, C at one resolution ((N, M, cmax), M_t); returns a dict of values and coefficients."""
+    sy = transport_system(alpha, dim, level_spec, lam)
+    d, f, x, S, XS, zeta = dim, sy.f, sy.x, sy.S, sy.XS, sy.zeta
     SA = (0.5 * d * S + XS - x * S - x * XS) @ f
     SB = (0.5 * d * S + XS - x * S) @ f
     SC = -(d - 1) / d * (((d + 2) * S + 2.0 * XS) @ (f * x))
-    cons = (f * x) @ Bq  # momentum constraint row
-    MA = Lv + ZA
-    MA[0], rA = cons, SA.copy()
-    rA[0] = 0.0
-    tA = np.linalg.solve(MA, rA)
-    MB = Lv + ZB
-    rB = SB + zeta * ((S * (f * x)) @ (Bq @ tA))
-    MB[0] = cons
-    rB[0] = 0.0
-    tB = np.linalg.solve(MB, rB)
-    tC = np.linalg.solve(Lt + ZC, SC)
-    x2f = f * x * x
-    pref = -4.0 * (d - 1) / (d * d * (d + 2))
-    out = {"kappa": pref * x2f @ (Bq @ tA), "mu": pref * x2f @ (Bq @ tB),
-           "eta": -2.0 / (d * (d + 2)) * x2f @ (Bq @ tC),
+    tA = sy.solve_vector(sy.MA, SA)
+    tB = sy.solve_vector(sy.MB, SB + zeta * sy.a_source(tA))
+    tC = np.linalg.solve(sy.MC, SC)
+    h = sy.hcs
+    cons = sy.MA[0]
+    out = {"kappa": sy.vector_flux(tA), "mu": sy.vector_flux(tB), "eta": sy.tensor_flux(tC),
            "zeta": zeta, "a2": float(h["a2"]), "hcs_residual": float(h["residual"]),
            "momentum_A": float(cons @ tA), "momentum_B": float(cons @ tB),
-           "cond": max(np.linalg.cond(MA), np.linalg.cond(MB), np.linalg.cond(Lt + ZC)),
-           "coef": (tA, tB, tC), "disc": disc}
+           "cond": max(np.linalg.cond(sy.MA), np.linalg.cond(sy.MB), np.linalg.cond(sy.MC)),
+           "coef": (tA, tB, tC), "disc": h["disc"]}
     return out
 
 

@@ -66,6 +66,25 @@ def sonine_galerkin(alpha, dim, order, hcs_order, weight, hcs_nonlinear, want, s
     return res, a_full, zeta
 
 
+def sonine_systems(alpha, dim, order, hcs_order, weight, hcs_nonlinear=True, state=None):
+    """The Galerkin systems that :func:`sonine_galerkin` solves, for all three families.
+
+    ``state``: the HCS (a_full, zeta) already solved (default: solved here).  Returns the dict of
+    :func:`granular_transport.ce.galerkin.galerkin_systems` (``"vector"``: E, MA, MB, Gram, bA, bB,
+    flux, pref; ``"tensor"``: E, MC, bC, flux, pref), batched over the flat float array ``alpha``;
+    solving them as :func:`granular_transport.ce.galerkin.transport_galerkin` does gives the
+    ``sonine`` method's eta*, kappa*, mu*.
+    """
+    from granular_transport.ce.galerkin import galerkin_systems, one_particle_tables_float
+
+    want = ("eta", "kappa", "mu")
+    a_full, zeta = state if state is not None else hcs_state(alpha, dim, hcs_order, hcs_nonlinear)
+    sizes = table_sizes(order, hcs_order, weight)
+    evaluated = evaluate_tables(alpha, sizes, dim, want)
+    one = one_particle_tables_float(sizes[1], sizes[2], dim)
+    return galerkin_systems(order, a_full, zeta, dim, weight, evaluated["vector"], evaluated["tensor"], one)
+
+
 def evaluate_tables(alpha, sizes, dim, want):
     """Slot-summed collision tables of ``sizes`` = (order, nmax, kmax) at ``alpha``: dict family -> array."""
     return {fam: table(alpha) for fam, table in slot_summed_tables(sizes[0], sizes[1], sizes[2], dim, tuple(sorted(want))).items()}

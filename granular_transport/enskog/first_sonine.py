@@ -36,8 +36,8 @@ def _check_dim(dim):
 
 
 @lru_cache(maxsize=None)
-def _gauss_tools(dim):
-    """Polynomial ring QQ[x1_k, x2_k, G, g, alpha, a2] for the pair integrals (see :func:`_pair_integral`)."""
+def gauss_tools(dim):
+    """Polynomial ring QQ[x1_k, x2_k, G, g, alpha, a2] for the pair integrals (see :func:`pair_integral`)."""
     from sympy.polys.domains import QQ
     from sympy.polys.rings import ring
 
@@ -57,7 +57,7 @@ def _double_factorial(n):
     return out
 
 
-def _pair_integral(dim, poly):
+def pair_integral(dim, poly):
     r"""Exact value of :math:`\int dc_1 dc_2 \int d\hat\sigma\,\Theta(\hat\sigma\cdot g)\,\phi_M(c_1)\phi_M(c_2)\,P`.
 
     ``poly`` is a ring element P in the perpendicular components ``x1_k, x2_k`` of c1, c2, in
@@ -103,7 +103,8 @@ def _pair_integral(dim, poly):
     return sympy.expand(sphere * total / sympy.pi)
 
 
-def _linear_in_a2(expr, a2):
+def linear_in_a2(expr, a2):
+    """``expr`` truncated to first order in the symbol ``a2`` (the linear HCS of first Sonine)."""
     import sympy
 
     expr = sympy.expand(expr)
@@ -139,7 +140,7 @@ def transfer_integrals(dim):
     import sympy
     from sympy.polys.domains import QQ
 
-    R, alpha, a2, perp1, perp2, G, g = _gauss_tools(dim)
+    R, alpha, a2, perp1, perp2, G, g = gauss_tools(dim)
     half = QQ(1, 2)
     d = R(dim)
     z1, z2 = G + g * half, G - g * half
@@ -177,7 +178,7 @@ def transfer_integrals(dim):
     a2_sym = sympy.Symbol("a2")
 
     def integral(e):
-        return _linear_in_a2(_pair_integral(dim, e), a2_sym)
+        return linear_in_a2(pair_integral(dim, e), a2_sym)
 
     out = {}
     # heat-flux-type projection psi_i(c) = c_i S_1(c^2), contracted with sigma-hat_i
@@ -280,7 +281,7 @@ def enskog_closed_form(dim=3):
     D = dchi / chi  # d ln chi / d phi: docs/enskog.md section 4
 
     def lin(e):
-        return _linear_in_a2(sympy.expand(e), a2)
+        return linear_in_a2(sympy.expand(e), a2)
 
     p = sympy.simplify(1 + ns * chi * (1 + alpha) * T["I_p"] / (2 * d))
     zeta0 = chi * zeta_dil
@@ -335,6 +336,23 @@ def _numeric(dim):
     return {k: sympy.lambdify(args, E[k], "numpy") for k in ENSKOG_QUANTITIES}
 
 
+def _dilute_first_sonine(alpha, dim):
+    """a2, zeta*, nu_eta*, nu_kappa* of the dilute first-Sonine closed forms at ``alpha`` (arrays).
+
+    From the shipped closed forms (:func:`granular_transport.symbolic.shipped.evaluate`, the values of
+    ``transport(alpha, method="first-sonine")``), with nu_eta* = 1/eta* + zeta*/2 and
+    nu_kappa* = ((d-1)/d)(1 + 2 a2)/kappa* + 2 zeta*.
+    """
+    from granular_transport.symbolic.shipped import evaluate
+
+    alpha = np.asarray(alpha, dtype=float)
+    v = evaluate(alpha.ravel(), "first-sonine", dim, ("eta", "kappa", "zeta", "a2"))
+    a2, zeta = v["a2"].reshape(alpha.shape), v["zeta"].reshape(alpha.shape)
+    nu_eta = 1 / v["eta"].reshape(alpha.shape) + zeta / 2
+    nu_kappa = (dim - 1) / dim * (1 + 2 * a2) / v["kappa"].reshape(alpha.shape) + 2 * zeta
+    return a2, zeta, nu_eta, nu_kappa
+
+
 def first_sonine(alpha, phi, dim=3, chi=None, dlnchi_dphi=None):
     r"""Enskog first-Sonine coefficients from the dilute engine plus the collisional transfer.
 
@@ -364,27 +382,100 @@ def first_sonine(alpha, phi, dim=3, chi=None, dlnchi_dphi=None):
     Notes
     -----
     The kinetic equations at fixed alpha are the dilute ones with L and zeta scaled by chi, so
-    nu_eta*, nu_kappa*, zeta* and a2 are the dilute first-Sonine values of
-    :func:`granular_transport.api.transport` (``method="first-sonine"``), recovered from
-    its eta*, kappa* as nu_eta* = 1/eta* + zeta*/2 and
-    nu_kappa* = ((d-1)/d)(1 + 2 a2)/kappa* + 2 zeta*. The transfer terms are the exact integrals
+    nu_eta*, nu_kappa*, zeta* and a2 are the dilute first-Sonine values (:func:`_dilute_first_sonine`). The transfer terms are the exact integrals
     of :func:`transfer_integrals` (linear in a2).
     """
     from granular_transport.enskog.chi import contact_value
-    from granular_transport.api import transport
 
     dim = _check_dim(dim)
     if chi is None:
         chi = "carnahan-starling" if dim == 3 else "henderson"
     cv = contact_value(chi, phi, dim, dlnchi_dphi=dlnchi_dphi)
-    r = transport(alpha, dim=dim, method="first-sonine", warn=False)
-    a2 = np.asarray(r.a2, dtype=float)
-    zeta = np.asarray(r.zeta, dtype=float)
-    nu_eta = 1 / np.asarray(r.eta, dtype=float) + zeta / 2
-    nu_kappa = (dim - 1) / dim * (1 + 2 * a2) / np.asarray(r.kappa, dtype=float) + 2 * zeta
+    a2, zeta, nu_eta, nu_kappa = _dilute_first_sonine(alpha, dim)
     funcs = _numeric(dim)
     alpha_arr = np.asarray(alpha, dtype=float)
     out = {k: f(alpha_arr, a2, float(phi), cv.chi, cv.dchi_dphi, nu_eta, nu_kappa, zeta) * np.ones_like(alpha_arr)
            for k, f in funcs.items()}
     out.update(a2=a2, chi=cv.chi, dlnchi_dphi=cv.dlnchi_dphi)
+    return out
+
+
+@lru_cache(maxsize=None)
+def response_closed_form(dim=3):
+    r"""The first-Sonine dense response (:mod:`granular_transport.enskog.response`) as sympy expressions.
+
+    The same derivation as :func:`enskog_closed_form`, split by the powers of phi*chi and phi D
+    (docs/enskog.md, "Any order: the response decomposition"): with the dilute first-Sonine
+    :math:`\nu_\eta^*, \nu_\kappa^*, \zeta^*` and :math:`\Delta_A = \nu_\kappa^* - 2\zeta^*`,
+    :math:`\Delta_B = \nu_\kappa^* - \tfrac32\zeta^*`, :math:`\Delta_C = \nu_\eta^* - \tfrac12\zeta^*`:
+    :math:`\kappa_0 = \frac{d-1}{d}(1+2a_2)/\Delta_A`, :math:`\kappa_1 = \frac{d-1}{d}\frac{4}{d(d+2)}\frac{n\sigma^d}{\phi}I_A/\Delta_A`,
+    :math:`\mu_0 = [\frac{d-1}{d}a_2 + \zeta^*\kappa_0]/\Delta_B`, :math:`\mu_a = \zeta^*\kappa_0/\Delta_B`,
+    :math:`\mu_b = \zeta^*\kappa_1/\Delta_B`, :math:`\mu_c = \frac{d-1}{d}\frac{4}{d(d+2)}\frac{n\sigma^d}{\phi}I_B/\Delta_B`,
+    :math:`\eta_0 = 1/\Delta_C`, :math:`\eta_1 = -\frac{2}{(d+2)(d-1)}\frac{n\sigma^d}{\phi}I_C/\Delta_C`;
+    the collisional fluxes are the first-Sonine factors ``c_q``, ``c_eta`` (per unit phi*chi) times
+    the kinetic pieces, and ``kc``, ``lc``, ``z10``, ``z11`` the HCS terms per unit phi^2 chi or phi chi.
+
+    Returns
+    -------
+    dict of sympy.Expr
+        :data:`granular_transport.enskog.response.RESPONSE_NAMES` (except ``zeta``, ``a2``) in the
+        symbols ``alpha, a2, nu_eta_dil, nu_kappa_dil, zeta_dil``.
+    """
+    import sympy
+
+    dim = _check_dim(dim)
+    E = enskog_closed_form(dim)
+    T = transfer_integrals(dim)
+    alpha, a2, phi, chi, dchi = sympy.symbols("alpha a2 phi chi dchi")
+    nu_eta, nu_kappa, zeta = sympy.symbols("nu_eta_dil nu_kappa_dil zeta_dil")
+    d = sympy.Integer(dim)
+    nsd, _ = packing_constants(dim)
+
+    def lin(e):
+        return linear_in_a2(sympy.expand(e), a2)
+
+    dA, dB, dC = nu_kappa - 2 * zeta, nu_kappa - sympy.Rational(3, 2) * zeta, nu_eta - zeta / 2
+    kappa0 = (d - 1) / d * (1 + 2 * a2) / dA
+    kappa1 = (d - 1) / d * lin(4 / (d * (d + 2)) * nsd * T["I_A"]) / dA
+    eta0 = 1 / dC
+    eta1 = lin(-2 * nsd * T["I_C"] / ((d + 2) * (d - 1))) / dC
+    mu = {"mu0": ((d - 1) / d * a2 + zeta * kappa0) / dB, "mu_a": zeta * kappa0 / dB, "mu_b": zeta * kappa1 / dB,
+          "mu_c": (d - 1) / d * lin(4 / (d * (d + 2)) * nsd * T["I_B"]) / dB}
+    unit = {phi: 1, chi: 1}
+    cq = sympy.simplify(E["c_q"].subs(unit))
+    ceta = sympy.simplify(E["c_eta"].subs(unit))
+    out = {"kappa0": kappa0, "kappa1": kappa1, "tq0": cq * kappa0, "tq1": cq * kappa1,
+           "eta0": eta0, "eta1": eta1, "tp0": ceta * eta0, "tp1": ceta * eta1, **mu,
+           "tB0": cq * mu["mu0"], "tBa": cq * mu["mu_a"], "tBb": cq * mu["mu_b"], "tBc": cq * mu["mu_c"],
+           "kc": sympy.simplify((E["kappa"] - E["kappa_k"] * (1 + E["c_q"])).subs(unit)),
+           "lc": sympy.simplify(E["lambda"].subs(unit)),
+           "z10": sympy.simplify(E["zeta10"].subs(unit))}
+    # zeta11 = phi chi z11 with z11 independent of phi, chi (docs/enskog.md section 7)
+    z11 = sympy.simplify(E["zeta11"].subs({dchi: 0}) / (phi * chi))
+    if z11.has(phi) or z11.has(chi):  # pragma: no cover - a derivation error
+        raise AssertionError("zeta11 / (phi chi) depends on phi or chi")
+    out["z11"] = z11
+    return out
+
+
+@lru_cache(maxsize=None)
+def _response_numeric(dim):
+    import sympy
+
+    E = response_closed_form(dim)
+    args = sympy.symbols("alpha a2 nu_eta_dil nu_kappa_dil zeta_dil")
+    return {k: sympy.lambdify(args, e, "numpy") for k, e in E.items()}
+
+
+def first_sonine_response(alpha, dim=3):
+    """The first-Sonine dense response at ``alpha`` (numpy arrays; :func:`response_closed_form`).
+
+    The dilute pieces nu_eta*, nu_kappa*, zeta*, a2 come from the package's dilute first-Sonine
+    method, as in :func:`first_sonine`.
+    """
+    dim = _check_dim(dim)
+    alpha = np.asarray(alpha, dtype=float)
+    a2, zeta, nu_eta, nu_kappa = _dilute_first_sonine(alpha, dim)
+    out = {k: f(alpha, a2, nu_eta, nu_kappa, zeta) * np.ones_like(alpha) for k, f in _response_numeric(dim).items()}
+    out.update(zeta=zeta * np.ones_like(alpha), a2=a2 * np.ones_like(alpha))
     return out

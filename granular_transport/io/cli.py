@@ -32,6 +32,7 @@ import numpy as np
 from granular_transport import solvers
 from granular_transport.io import codegen, formats
 from granular_transport.io.codegen import closed_form_text
+from granular_transport.symbolic.dense_forms import QUANTITIES as DENSE_CLOSED_FORM_QUANTITIES
 
 PROG = "granular-transport"
 
@@ -205,6 +206,48 @@ def parse_alpha(text):
     return float(values) if values.ndim == 0 else values
 
 
+PHI_HELP = "a packing fraction >= 0, a comma list (0,0.1,0.2) or start:stop:step (0:0.5:0.05, stop included)"
+
+
+def parse_phi(text):
+    """Parse ``--phi``: a value, a comma list, or ``start:stop:step`` (stop included), each in [0, 1).
+
+    The upper limit of the chi model (e.g. 0.64 for ``torquato``) is checked by the library.
+    """
+    text = text.strip()
+    try:
+        if ":" in text:
+            start, step, count = _parse_range(text, "number", float, 0, 1, "phi")
+            values = np.round(start + step * np.arange(count), 12)
+        elif "," in text:
+            items = [s.strip() for s in text.split(",")]
+            if any(not s for s in items):
+                raise argparse.ArgumentTypeError(f"{text!r} has an empty item")
+            values = np.array([float(s) for s in items])
+        else:
+            values = np.array([float(text)])
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number; allowed: {PHI_HELP}") from None
+    except argparse.ArgumentTypeError as exc:
+        raise argparse.ArgumentTypeError(f"{exc}; allowed: {PHI_HELP}") from None
+    bad = values[~((values >= 0.0) & (values < 1.0))]
+    if bad.size:
+        raise argparse.ArgumentTypeError(f"phi must lie in [0, 1), got {float(bad[0])!r}; allowed: {PHI_HELP}")
+    return values
+
+
+def parse_chi(text):
+    """Parse ``--chi``: a model name or a positive number (the contact value; needs --dlnchi-dphi)."""
+    text = text.strip()
+    try:
+        value = float(text)
+    except ValueError:
+        return text
+    if not (math.isfinite(value) and value > 0):
+        raise argparse.ArgumentTypeError(f"chi must be a model name or a positive number, got {text!r}")
+    return value
+
+
 SPEED_HELP = "a speed >= 0, a comma list (0,1,2) or start:stop:step (0:6:0.1, stop included), at most 9"
 #: Largest speed of the radial distribution (its grid).
 SPEED_MAX = 9.0
@@ -343,19 +386,34 @@ def build_parser():
     p.add_argument("--digits", type=_int_type(1, 17), help="significant digits (default: full precision "
                    "for csv and json, 6 otherwise)")
     p.add_argument("--comments", action="store_true", help="csv: start with '# key: value' metadata lines")
+    p.add_argument("--phi", type=parse_phi, metavar="PHI", help=f"packing fraction(s) of a dense gas (Enskog): {PHI_HELP}")
+    p.add_argument("--chi", type=parse_chi, metavar="CHI", help="contact value with --phi: carnahan-starling (d = 3 "
+                   "default), henderson (d = 2 default), torquato, lun-savage, ma-ahmadi, or a number (with --dlnchi-dphi)")
+    p.add_argument("--dlnchi-dphi", type=float, metavar="D", help="d ln chi / d phi for a numeric --chi")
+    p.add_argument("--layout", choices=("long", "matrix"), default="long", help="with --phi: one row per (phi, "
+                   "alpha) (long, default) or one quantity as an alpha x phi matrix (matrix, with --quantity)")
+    p.add_argument("--quantity", default=None, metavar="Q", help="with --layout matrix: the quantity (default eta)")
     _add_output(p, TABLE_FORMATS, "text")
     p.set_defaults(func=_cmd_table)
 
     # closed-form
     p = sub.add_parser("closed-form", help="exact expression as LaTeX, sympy, Python, C or Fortran",
                        description="Print a closed-form expression in alpha produced by the symbolic "
-                                   "engine.  C and Fortran use sympy's code printers with exact "
+                                   "engine (with --dense: in alpha, phi, chi, dlnchi_dphi for the dense gas).  "
+                                   "C and Fortran use sympy's code printers with exact "
                                    "rational constants written as floating-point divisions (7.0/16.0).")
-    p.add_argument("quantity", choices=CLOSED_FORM_QUANTITIES, metavar="QUANTITY",
-                   help=f"one of {', '.join(CLOSED_FORM_QUANTITIES)}")
+    quantities = CLOSED_FORM_QUANTITIES + tuple(q for q in DENSE_CLOSED_FORM_QUANTITIES
+                                                if q not in CLOSED_FORM_QUANTITIES)
+    p.add_argument("quantity", choices=quantities, metavar="QUANTITY",
+                   help=f"one of {', '.join(CLOSED_FORM_QUANTITIES)}; with --dense one of "
+                        f"{', '.join(DENSE_CLOSED_FORM_QUANTITIES)}")
     p.add_argument("--method", choices=CLOSED_FORM_METHODS, default="converged",
                    help="converged (default: the certified series of the converged solution, with its "
-                        "error in the header), first-sonine or modified-sonine (exact rational forms)")
+                        "error in the header), first-sonine or modified-sonine (exact rational forms; "
+                        "--dense: converged or first-sonine)")
+    p.add_argument("--dense", action="store_true",
+                   help="the moderately dense gas (Enskog): a function of alpha, phi (solid fraction), chi "
+                        "(contact value) and dlnchi_dphi (d ln chi/d phi), so that a code can use its own chi")
     p.add_argument("--dim", type=int, choices=(2, 3), default=3, help="2 or 3 (default)")
     p.add_argument("--assign", metavar="NAME", help="print an assignment NAME = expression")
     p.add_argument("--bare", action="store_true", help="omit the comment line with the metadata")
@@ -482,9 +540,31 @@ def _progress_bar(label, stderr):
 # --------------------------------------------------------------------------------------------
 # commands
 # --------------------------------------------------------------------------------------------
+def _cmd_dense_table(args):
+    from granular_transport.io.dense_table import dense_table
+
+    sonine = [f"--{n.replace('_', '-')}" for n in ("order", "hcs_order", "weight", "quantities") if getattr(args, n)]
+    if args.hcs_linear:
+        sonine.append("--hcs-linear")
+    if sonine:
+        raise ValueError(f"{sonine[0]} is not available with --phi (the dense gas): use --method and --level")
+    opts = {"level": args.level} if args.level is not None else {}
+    t = dense_table(args.alpha, args.phi, dim=args.dim, method=args.method, chi=args.chi, dlnchi_dphi=args.dlnchi_dphi,
+                    columns=args.columns, layout=args.layout, quantity=args.quantity or "eta", tol=args.tol, **opts)
+    kwargs = {"metadata": True} if (args.format == "csv" and args.comments) else {}
+    return formats.render(t, args.format, digits=args.digits, **kwargs)
+
+
 def _cmd_table(args, stdout, stderr):
     from granular_transport.io.table import table
 
+    if args.phi is not None:
+        return _cmd_dense_table(args)
+    for name in ("chi", "dlnchi_dphi", "quantity"):
+        if getattr(args, name) is not None:
+            raise ValueError(f"--{name.replace('_', '-')} needs --phi (the dense gas)")
+    if args.layout != "long":
+        raise ValueError("--layout needs --phi (the dense gas)")
     alpha = args.alpha
     bar = _progress_bar("table", stderr)
     progress = bar if (bar.enabled and np.size(alpha) > 1) else None
@@ -499,8 +579,16 @@ def _cmd_table(args, stdout, stderr):
 
 
 def _cmd_closed_form(args, stdout, stderr):
+    if args.dense and args.quantity not in DENSE_CLOSED_FORM_QUANTITIES:
+        raise UsageError(f"QUANTITY {args.quantity} is not a dense-gas quantity; with --dense use one of "
+                         f"{', '.join(DENSE_CLOSED_FORM_QUANTITIES)}")
+    if not args.dense and args.quantity not in CLOSED_FORM_QUANTITIES:
+        raise UsageError(f"QUANTITY {args.quantity} is a dense-gas quantity: add --dense")
+    if args.dense and args.method == "modified-sonine":
+        raise UsageError("--method modified-sonine has no dense (Enskog) form; with --dense use converged or "
+                         "first-sonine")
     return closed_form_text(args.quantity, method=args.method, dim=args.dim, fmt=args.format,
-                            assign=args.assign, comment=not args.bare)
+                            assign=args.assign, comment=not args.bare, dense=args.dense)
 
 
 def _cmd_convergence(args, stdout, stderr):

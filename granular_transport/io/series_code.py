@@ -10,7 +10,9 @@ round-trip exactly) and evaluated by Clenshaw's recurrence; no dependencies.  Th
 holds the data version, the certificate (largest deviation of the series from fresh radial solves)
 and the largest error bound the library reports for the quantity (certificate + the radial solver's
 own error estimate).  The generated C and Fortran are compiled and compared with the library in
-``tests/test_series_code.py``.
+``tests/test_series_code.py``.  The emitters :func:`python_series`, :func:`c_series`,
+:func:`fortran_series` and :func:`latex_series` take any coefficient list; the dense-gas code of
+:mod:`granular_transport.io.dense_code` uses them for its response entries.
 """
 
 #: Quantities of the converged series that can be exported.
@@ -18,6 +20,9 @@ QUANTITIES = ("eta", "kappa", "mu", "zeta", "a2", "a3")
 #: Output languages.
 FORMATS = ("latex", "sympy", "python", "c", "fortran")
 COMMENT = {"latex": "%", "sympy": "#", "python": "#", "c": "//", "fortran": "!"}
+#: LaTeX symbol of each quantity.
+LATEX_SYMBOLS = {"eta": r"\eta^*", "kappa": r"\kappa^*", "mu": r"\mu^*", "zeta": r"\zeta^*", "a2": "a_2",
+                 "a3": "a_3"}
 
 
 def _series(quantity, dim):
@@ -63,33 +68,61 @@ def _factor_text(kind):
     return {"1-alpha": "(1.0 - alpha)", "1-alpha^2": "(1.0 - alpha*alpha)"}[kind]
 
 
-def python_code(quantity, dim, name=None):
-    quantity, dim, rep, coef, kind, off = _series(quantity, dim)
-    name = _name(quantity, dim, name)
-    lines = [f"def {name}(alpha):",
-             f'    """{quantity}(alpha) for d = {dim}: works on floats and on numpy arrays (Clenshaw)."""',
-             "    c = (" + ", ".join(repr(x) for x in coef) + ",)",
-             "    t2 = 4.0 * alpha - 2.0",
-             "    b1 = 0.0 * alpha",
-             "    b2 = 0.0 * alpha",
-             "    for ck in c[:0:-1]:",
-             "        b1, b2 = ck + t2 * b1 - b2, b1",
-             "    s = c[0] + 0.5 * t2 * b1 - b2"]
+def python_series(name, coef, kind="1", offset=0.0, doc=None):
+    r"""A Python function ``name(alpha)`` = ``offset + f(alpha) sum_k coef[k] T_k(2 alpha - 1)`` (Clenshaw).
+
+    Parameters
+    ----------
+    name : str
+        Function name.
+    coef : sequence of float
+        Chebyshev coefficients :math:`c_0 .. c_n` (written with ``repr``: the doubles round-trip).
+    kind : {"1", "1-alpha", "1-alpha^2"}
+        The factor :math:`f(\alpha)`.
+    offset : float
+        The constant :math:`q_1` added (omitted when 0).
+    doc : str, optional
+        Docstring of the function.
+
+    Returns
+    -------
+    str
+        The ``def`` block (no trailing newline); it works on floats and on numpy arrays.
+    """
+    lines = [f"def {name}(alpha):"]
+    if doc:
+        lines.append(f'    """{doc}"""')
+    lines += ["    c = (" + ", ".join(repr(x) for x in coef) + ",)",
+              "    t2 = 4.0 * alpha - 2.0",
+              "    b1 = 0.0 * alpha",
+              "    b2 = 0.0 * alpha",
+              "    for ck in c[:0:-1]:",
+              "        b1, b2 = ck + t2 * b1 - b2, b1",
+              "    s = c[0] + 0.5 * t2 * b1 - b2"]
     f = _factor_text(kind)
     expr = "s" if f is None else f"{f} * s"
-    lines.append(f"    return {repr(off) + ' + ' if off else ''}{expr}")
+    lines.append(f"    return {repr(offset) + ' + ' if offset else ''}{expr}")
     return "\n".join(lines)
 
 
-def c_code(quantity, dim, name=None):
+def python_code(quantity, dim, name=None):
     quantity, dim, rep, coef, kind, off = _series(quantity, dim)
-    name = _name(quantity, dim, name)
+    return python_series(_name(quantity, dim, name), coef, kind, off,
+                         doc=f"{quantity}(alpha) for d = {dim}: works on floats and on numpy arrays (Clenshaw).")
+
+
+def c_series(name, coef, kind="1", offset=0.0, static=False):
+    """A C99 function ``double name(double alpha)``: the series of :func:`python_series` by Clenshaw.
+
+    ``static`` gives it internal linkage (a helper private to its file).  Returns the function text
+    without a trailing newline.
+    """
     n = len(coef)
     f = _factor_text(kind)
     expr = "s" if f is None else f"{f} * s"
     body = "\n".join(f"        {x!r}," for x in coef)
     return "\n".join([
-        f"double {name}(double alpha)",
+        f"{'static ' if static else ''}double {name}(double alpha)",
         "{",
         f"    static const double c[{n}] = {{",
         body,
@@ -102,8 +135,15 @@ def c_code(quantity, dim, name=None):
         "        b1 = b0;",
         "    }",
         "    const double s = c[0] + 0.5 * t2 * b1 - b2;",
-        f"    return {repr(off) + ' + ' if off else ''}{expr};",
-        "}",
+        f"    return {repr(offset) + ' + ' if offset else ''}{expr};",
+        "}"])
+
+
+def c_code(quantity, dim, name=None):
+    quantity, dim, rep, coef, kind, off = _series(quantity, dim)
+    name = _name(quantity, dim, name)
+    return "\n".join([
+        c_series(name, coef, kind, off),
         "",
         f"/* {name} at n values: out[i] = {name}(alpha[i]) (a loop the compiler can vectorise). */",
         f"void {name}_n(const double *alpha, double *out, long n)",
@@ -112,17 +152,16 @@ def c_code(quantity, dim, name=None):
         "}"])
 
 
-def _f(x):
-    """A Fortran double-precision literal with 17 significant digits."""
+def fortran_literal(x):
+    """A Fortran double-precision literal with 17 significant digits (``1.2500000000000000d-1``)."""
     m, e = f"{x:.16e}".split("e")
     return f"{m}d{int(e)}"
 
 
-def fortran_code(quantity, dim, name=None):
-    quantity, dim, rep, coef, kind, off = _series(quantity, dim)
-    name = _name(quantity, dim, name)
+def fortran_series(name, coef, kind="1", offset=0.0):
+    """A Fortran ``elemental function name(alpha) result(v)``: the series of :func:`python_series`."""
     n = len(coef)
-    data = ", &\n".join("        " + ", ".join(_f(x) for x in coef[i:i + 3]) for i in range(0, n, 3))
+    data = ", &\n".join("        " + ", ".join(fortran_literal(x) for x in coef[i:i + 3]) for i in range(0, n, 3))
     f = {"1": None, "1-alpha": "(1.0d0 - alpha)", "1-alpha^2": "(1.0d0 - alpha*alpha)"}[kind]
     expr = "s" if f is None else f"{f} * s"
     return "\n".join([
@@ -144,20 +183,23 @@ def fortran_code(quantity, dim, name=None):
         "        b1 = b0",
         "    end do",
         "    s = c(0) + 0.5d0 * t2 * b1 - b2",
-        f"    v = {(_f(off) + ' + ') if off else ''}{expr}",
+        f"    v = {(fortran_literal(offset) + ' + ') if offset else ''}{expr}",
         f"end function {name}"])
 
 
-def latex_code(quantity, dim):
+def fortran_code(quantity, dim, name=None):
     quantity, dim, rep, coef, kind, off = _series(quantity, dim)
-    sym = {"eta": r"\eta^*", "kappa": r"\kappa^*", "mu": r"\mu^*", "zeta": r"\zeta^*", "a2": "a_2",
-           "a3": "a_3"}[quantity]
+    return fortran_series(_name(quantity, dim, name), coef, kind, off)
+
+
+def latex_series(symbol, coef, kind="1", offset=0.0):
+    """LaTeX: ``symbol(alpha) = offset + f(alpha) sum_k c_k T_k(2 alpha - 1)`` and the table of the c_k."""
     fac = {"1": "", "1-alpha": r"(1-\alpha)", "1-alpha^2": r"(1-\alpha^2)"}[kind]
-    lead = (f"{off:.17g} + " if off else "")
+    lead = (f"{offset:.17g} + " if offset else "")
     rows = "\n".join(f"{k} & ${x:.17g}$ \\\\" for k, x in enumerate(coef))
     return "\n".join([
         r"\begin{equation}",
-        f"{sym}(\\alpha) = {lead}{fac}\\sum_{{k=0}}^{{{len(coef) - 1}}} c_k\\,T_k(2\\alpha - 1)",
+        f"{symbol}(\\alpha) = {lead}{fac}\\sum_{{k=0}}^{{{len(coef) - 1}}} c_k\\,T_k(2\\alpha - 1)",
         r"\end{equation}",
         r"\begin{tabular}{rr}",
         r"\toprule",
@@ -166,6 +208,11 @@ def latex_code(quantity, dim):
         rows,
         r"\bottomrule",
         r"\end{tabular}"])
+
+
+def latex_code(quantity, dim):
+    quantity, dim, rep, coef, kind, off = _series(quantity, dim)
+    return latex_series(LATEX_SYMBOLS[quantity], coef, kind, off)
 
 
 def series_code(quantity, dim=3, fmt="python", comment=True, name=None):

@@ -7,8 +7,9 @@ and registered in :data:`granular_transport.solvers.REGISTRY`.  It declares
 - ``hcs_options`` / ``transport_options``: tuples of :class:`Option` (name, kind, range, default,
   doc); an empty tuple of ``None`` means the method does not provide that computation,
 
-and implements ``solve_hcs(alpha, dim, **options)`` and/or
-``solve_transport(alpha, dim, quantities, **options)``, each taking a checked flat float array of
+and implements ``solve_hcs(alpha, dim, **options)``,
+``solve_transport(alpha, dim, quantities, **options)`` and/or ``solve_dense(alpha, dim, **options)``
+(the dense-gas response of :mod:`granular_transport.enskog.response`, with ``dense_options``), each taking a checked flat float array of
 alpha values and already validated options, and returning an
 :class:`~granular_transport.estimate.Estimate`.  The public functions in :mod:`granular_transport.api`
 validate input once (:meth:`Method.check_options`), dispatch, and apply the one convergence policy.
@@ -65,9 +66,14 @@ class Method:
     hcs_options = None
     #: Options of ``solve_transport`` (None: no transport coefficients).
     transport_options = None
+    #: Options of ``solve_dense`` (None: no dense-gas (Enskog) response).
+    dense_options = None
+    #: Whether the dense coefficients' errors are measured against the converged dense solution
+    #: (the Sonine approximations) rather than propagated from the method's own response errors.
+    dense_measured = False
 
     def provides(self, kind):
-        """Whether the method computes ``kind`` ("hcs" or "transport")."""
+        """Whether the method computes ``kind`` ("hcs", "transport" or "dense")."""
         return getattr(self, kind + "_options") is not None
 
     def check_options(self, kind, given):
@@ -87,4 +93,9 @@ class Method:
         raise NotImplementedError
 
     def solve_transport(self, alpha, dim, quantities, **options):  # pragma: no cover - interface
+        raise NotImplementedError
+
+    def solve_dense(self, alpha, dim, **options):  # pragma: no cover - interface
+        """The dense (Enskog) response at ``alpha``: an Estimate whose values and errors are the
+        entries of :data:`granular_transport.enskog.response.RESPONSE_NAMES`."""
         raise NotImplementedError

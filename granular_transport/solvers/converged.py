@@ -21,6 +21,7 @@ class Converged(Method):
                    "alpha: closed-form speed, error = certificate + solver error; the default")
     hcs_options = ()
     transport_options = ()
+    dense_options = ()
 
     def fixed(self, dim):
         """What the shipped series fix: the radial level, the HCS weight of its trial functions."""
@@ -50,3 +51,11 @@ class Converged(Method):
         est.diagnostics.update({"tail_slope": slope, "tail_slope_err": est.errors.pop("tail_slope"),
                                 "tail_amplitude": tail_amplitude(est.distribution, slope, rep.tail_c)})
         return est
+
+    def solve_dense(self, alpha, dim):
+        from granular_transport.symbolic.dense_converged import response, version
+
+        vals, errs = response(alpha, dim)
+        return Estimate(alpha=alpha, dim=dim, method=self.name, label="converged (shipped radial dense series)",
+                        values=vals, errors=errs, fixed=self.fixed(dim), diagnostics={"data": version()},
+                        error_estimate=ERROR_ESTIMATE)

@@ -17,6 +17,8 @@ class FirstSonine(Method):
     description = ("Brey-Dufty-Kim-Santos (1998) first Sonine approximation: N = 1, Maxwellian weight, "
                    "linear a2 (van Noije-Ernst), zeta* linear in a2")
     transport_options = ()
+    dense_options = ()
+    dense_measured = True
     #: N = 1, the linear K = 2 HCS and the weight of the trial functions, reported in the result.
     fixed = {"order": 1, "hcs_order": 2, "weight": "maxwellian", "hcs_nonlinear": False}
 
@@ -28,3 +30,10 @@ class FirstSonine(Method):
         est = Estimate(alpha=alpha, dim=dim, method=self.name, label=self.name, values=vals,
                        errors={}, fixed=dict(self.fixed), error_estimate=DESCRIPTION)
         return measure(est, names)
+
+    def solve_dense(self, alpha, dim):
+        from granular_transport.enskog.first_sonine import first_sonine_response
+
+        return Estimate(alpha=alpha, dim=dim, method=self.name, label=self.name,
+                        values=first_sonine_response(alpha, dim), errors={}, fixed=dict(self.fixed),
+                        error_estimate=DESCRIPTION)

@@ -29,6 +29,7 @@ class Radial(Method):
                    "Chebyshev-in-sigma Galerkin for A, B, C; converges at every alpha; error from a resolution study")
     hcs_options = (_LEVEL,)
     transport_options = (_LEVEL,)
+    dense_options = (_LEVEL,)
 
     def solve_hcs(self, alpha, dim, level):
         from granular_transport.ce.radial import BATCH, prepare
@@ -77,3 +78,19 @@ class Radial(Method):
                        error_estimate="max(|level L - level L-1|, |level L - level L with M-2 HCS coefficients|)")
         est.flag(~(residual < RESIDUAL_MAX), f"HCS Newton residual above {RESIDUAL_MAX:g}")
         return est
+
+    def solve_dense(self, alpha, dim, level):
+        from granular_transport.ce.radial import BATCH, prepare
+        from granular_transport.enskog.radial_response import response_radial
+        from granular_transport.enskog.response import RESPONSE_NAMES
+
+        rows = []
+        for i in range(0, alpha.size, BATCH):
+            chunk = [float(a) for a in alpha[i:i + BATCH]]
+            prepare(chunk, dim, levels=(level - 1, level))
+            rows += [response_radial(a, dim, level) for a in chunk]
+        return Estimate(alpha=alpha, dim=dim, method=self.name, label=f"radial dense response (level {level})",
+                        values={k: np.array([v[k] for v, _ in rows]) for k in RESPONSE_NAMES},
+                        errors={k: np.array([e[k] for _, e in rows]) for k in RESPONSE_NAMES},
+                        options={"level": level}, fixed={"weight": "hcs", "hcs_nonlinear": True},
+                        error_estimate="max(|level L - level L-1|, |level L - level L with M-2 HCS coefficients|)")

@@ -199,20 +199,28 @@ def evaluate(alpha, dim, names=QUANTITIES):
     return dict(zip(names, vals)), dict(zip(names, errs))
 
 
-def sympy_expression(quantity, dim):
-    """The series of ``quantity`` as a sympy expression in the symbol ``alpha``: Float coefficients
-    with 17 digits times unevaluated ``chebyshevt(k, 2*alpha - 1)`` (expanding them into powers of
-    alpha would lose digits).  Evaluate with ``expr.evalf(30, subs={alpha: value})``: ``subs`` alone
-    sums in 15-digit floats and loses digits to cancellation at high degree."""
+def chebyshev_expression(coef, factor="1", offset=0.0):
+    """``offset + f(alpha) sum_k coef[k] T_k(2 alpha - 1)`` as a sympy expression in the symbol ``alpha``.
+
+    Float coefficients with 17 digits times unevaluated ``chebyshevt(k, 2*alpha - 1)`` (expanding
+    them into powers of alpha would lose digits); ``factor`` is one of ``"1"``, ``"1-alpha"``,
+    ``"1-alpha^2"`` (the f of the module docstring).
+    """
     import sympy
 
-    rep = representation(dim)
-    j = QUANTITIES.index(quantity)
-    coef = rep.C[:rep.degree[quantity] + 1, j]
     a = sympy.Symbol("alpha")
     t = 2 * a - 1
     s = sympy.Add(*[sympy.Float(repr(float(x)), 17) * sympy.chebyshevt(k, t, evaluate=False)
                     for k, x in enumerate(coef)])
-    fac = {"1": 1, "1-alpha": 1 - a, "1-alpha^2": 1 - a ** 2}[rep.factor[j]]
-    off = float(rep.offset[j])
+    fac = {"1": 1, "1-alpha": 1 - a, "1-alpha^2": 1 - a ** 2}[factor]
+    off = float(offset)
     return sympy.Float(repr(off), 17) + fac * s if off else fac * s
+
+
+def sympy_expression(quantity, dim):
+    """The series of ``quantity`` as a sympy expression in the symbol ``alpha``
+    (:func:`chebyshev_expression`).  Evaluate with ``expr.evalf(30, subs={alpha: value})``:
+    ``subs`` alone sums in 15-digit floats and loses digits to cancellation at high degree."""
+    rep = representation(dim)
+    j = QUANTITIES.index(quantity)
+    return chebyshev_expression(rep.C[:rep.degree[quantity] + 1, j], rep.factor[j], rep.offset[j])
