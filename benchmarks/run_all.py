@@ -31,7 +31,7 @@ import time
 HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.dirname(HERE)
 SCRIPTS = ("bench_converged.py", "bench_engine.py", "bench_transport.py", "bench_startup.py", "bench_scale.py",
-           "bench_radial.py")
+           "bench_radial.py", "bench_dense.py")
 
 
 # ---------------------------------------------------------------------------------------------
@@ -347,6 +347,13 @@ def _section(data, title, intro):
 
 
 INTROS = {
+    "bench_dense.py": """
+The dense gas (Enskog, `transport(alpha, phi=...)`): the converged 21 α × 11 φ table with every
+dense quantity and its error bound against the dilute 21-α converged table (same run), and 10⁶
+(α, φ) points in first Sonine (errors measured against the converged dense values) and converged
+against the inline numpy GD99 formulas (`enskog.gd99_first_sonine`, the transcription of MFIX
+`GD_99`) with the contact values given.
+""",
     "bench_converged.py": """
 The converged default (`method="converged"`, the shipped certified series of the radial solution):
 10⁶ alpha values with all five quantities and their error bounds against the inline numpy
@@ -474,7 +481,7 @@ def render(all_data, machine, command, dsmc=None):
     for name in SCRIPTS:
         title = {"bench_converged.py": "Converged default", "bench_engine.py": "Engine and HCS", "bench_transport.py": "Transport solver",
                  "bench_startup.py": "Start-up", "bench_scale.py": "Large tables and memory",
-                 "bench_radial.py": "Sonine-free radial solver"}[name]
+                 "bench_radial.py": "Sonine-free radial solver", "bench_dense.py": "Dense gas (Enskog)"}[name]
         parts.append(_section(all_data.get(name), f"{title} (`benchmarks/{name}`)", INTROS[name]))
     parts.append(_dsmc_section(dsmc))
     return "\n".join(parts).rstrip() + "\n"

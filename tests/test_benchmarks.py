@@ -16,7 +16,7 @@ import pytest
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 BENCH = os.path.join(REPO, "benchmarks")
 SCRIPTS = ("bench_converged.py", "bench_engine.py", "bench_transport.py", "bench_startup.py", "bench_scale.py",
-           "bench_radial.py")
+           "bench_radial.py", "bench_dense.py")
 RECORD_KEYS = ("label", "median_s", "min_s", "max_s", "runs")
 
 

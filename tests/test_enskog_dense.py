@@ -135,7 +135,7 @@ def test_propagate_is_the_linear_error_bound():
 
 
 @pytest.mark.parametrize("method,opts", [("first-sonine", {}), ("modified-sonine", {}), ("converged", {}),
-                                         ("radial", {"level": 1})])
+                                         ("radial", {"level": 1}), ("sonine", {"order": 2, "hcs_order": 3})])
 def test_phi_zero_is_the_dilute_method(method, opts):
     a = np.array([0.0, 0.35, 0.8, 1.0])
     dil = gt.transport(a, dim=3, method=method, warn=False, **opts)
@@ -193,7 +193,7 @@ def test_alpha_phi_grid_broadcasts_and_solves_each_alpha_once(monkeypatch):
     ({"phi": 0.2, "chi": "henderson"}, "dim=2"),
     ({"chi": "carnahan-starling"}, "pass phi="),
     ({"phi": [0.1, 0.2, 0.3], "alpha": [0.1, 0.2]}, "broadcast"),
-    ({"phi": 0.2, "method": "sonine"}, "method must be one of"),
+    ({"phi": 0.2, "method": "sonine", "hcs_nonlinear": False}, "hcs_nonlinear is not an option"),
     ({"phi": 0.2, "method": "radial", "level": 9}, "level"),
     ({"phi": 0.2, "order": 4}, "order is not an option"),
 ])
@@ -258,9 +258,84 @@ def test_converged_dense_errors_bound_the_first_sonine_deviation():
     a = np.array([0.1, 0.5, 0.9])
     fs = gt.transport(a, dim=3, phi=0.3, method="first-sonine", warn=False)
     rad = gt.transport(a, dim=3, phi=0.3, method="radial", level=2)
+    # the elementwise path (pairs of alpha and phi, no grid) gives the same errors as the grid path
+    phis = np.array([0.3, 0.35, 0.4])
+    pair = gt.transport(a, dim=3, phi=phis, method="first-sonine", warn=False)
+    grid = gt.transport(a[None, :], dim=3, phi=phis[:, None], method="first-sonine", warn=False)
+    for q in ("p", "eta", "kappa", "mu", "zeta_U"):
+        np.testing.assert_allclose(pair.errors[q], np.diag(grid.errors[q]), rtol=1e-12, atol=1e-15, err_msg=q)
+        np.testing.assert_allclose(getattr(pair, q), np.diag(getattr(grid, q)), rtol=1e-13, atol=1e-15, err_msg=q)
     for q in ("eta", "kappa", "mu"):
         assert np.all(np.abs(getattr(fs, q) - getattr(rad, q)) <= fs.errors[q] + rad.errors[q]), q
+    assert np.all(fs.errors["p"] == 0.0) and np.all(rad.errors["p"] == 0.0)  # p* is exact in every method
     conv = gt.transport(a, dim=3, phi=0.3)
     for q in ("eta", "kappa", "mu", "lambda", "zeta_U"):
         att = "lambda_" if q == "lambda" else q
         assert np.all(np.abs(getattr(conv, att) - getattr(rad, att)) <= conv.errors[q] + rad.errors[q]), q
+
+
+def test_dense_accuracy_block_is_current():
+    # docs/accuracy.md section 8 is written by scripts/make_dense_accuracy.py from a fresh
+    # computation; --check recomputes it and compares
+    import importlib.util
+    import os
+
+    path = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "scripts", "make_dense_accuracy.py")
+    spec = importlib.util.spec_from_file_location("make_dense_accuracy", path)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    assert mod.main(["--check"]) == 0, "run python scripts/make_dense_accuracy.py"
+
+
+# --- tables and the command line ---------------------------------------------------------------
+
+def test_dense_table_layouts_and_formats():
+    import json
+
+    from granular_transport.io.dense_table import dense_table
+
+    t = dense_table([0.5, 0.9], [0.1, 0.3], dim=3, method="first-sonine")
+    assert len(t) == 4 and list(t.column("phi")) == [0.1, 0.1, 0.3, 0.3] and list(t.column("alpha")) == [0.5, 0.9] * 2
+    r = gt.transport(np.array([0.5, 0.9])[None, :], dim=3, phi=np.array([0.1, 0.3])[:, None], method="first-sonine",
+                     warn=False)
+    np.testing.assert_array_equal(t.column("kappa"), r.kappa.ravel())
+    js = json.loads(t.to_json())
+    assert js["metadata"]["chi"] == "carnahan-starling" and js["metadata"]["method"] == "first-sonine"
+    assert "lambda" in t.to_csv().splitlines()[0] and "\\begin{tabular}" in t.to_latex()
+    assert t.to_markdown().count("\n|") >= 5
+    m = dense_table([0.5, 0.9], [0.1, 0.3], dim=3, method="first-sonine", layout="matrix", quantity="mu")
+    assert m.columns == ("alpha", "phi=0.1", "phi=0.3")
+    np.testing.assert_array_equal(m.column("phi=0.3"), r.mu[1])
+    with pytest.raises(ValueError, match="quantity"):
+        dense_table(0.5, 0.1, layout="matrix", quantity="nonsense")
+    with pytest.raises(ValueError, match="columns"):
+        dense_table(0.5, 0.1, columns="alpha,bogus")
+
+
+def test_cli_dense_table_and_bad_input(tmp_path):
+    import io
+
+    from granular_transport.io import cli
+
+    def run(argv):
+        out, err = io.StringIO(), io.StringIO()
+        return cli.main(argv, stdout=out, stderr=err), out.getvalue(), err.getvalue()
+
+    status, out, err = run(["table", "--alpha", "0.5,0.9", "--phi", "0,0.3", "--method", "first-sonine",
+                            "--format", "csv"])
+    assert status == 0, err
+    rows = out.strip().splitlines()
+    assert rows[0].startswith("alpha,phi,chi,p,zeta0,zeta_U,eta,lambda,kappa,mu") and len(rows) == 5
+    want = gt.transport(0.9, dim=3, phi=0.3, method="first-sonine", warn=False).kappa
+    assert float(rows[4].split(",")[8]) == want
+    status, out, err = run(["table", "--alpha", "0.5", "--phi", "0.2", "--layout", "matrix", "--quantity", "eta"])
+    assert status == 0 and "phi=0.2" in out
+    target = tmp_path / "t.csv"
+    for argv, match in [(["--phi", "-0.1"], "phi must lie in"), (["--phi", "0.7", "--chi", "torquato"], "phi"),
+                        (["--chi", "cs"], "needs --phi"), (["--phi", "0.2", "--chi", "-2"], "chi"),
+                        (["--phi", "0.2", "--chi", "2.0"], "dlnchi_dphi"), (["--layout", "matrix"], "needs --phi"),
+                        (["--phi", "0.2", "--hcs-linear"], "not available with --phi"),
+                        (["--phi", "0.2", "--method", "first-sonine", "--level", "2"], "level")]:
+        status, out, err = run(["table", "--alpha", "0.5", "-o", str(target)] + argv)
+        assert status == 2 and len(err.strip().splitlines()) == 1 and match in err, (argv, err)
+        assert "Traceback" not in err and not target.exists()

@@ -35,6 +35,101 @@ RESPONSE_NAMES = ("zeta", "a2", "kappa0", "kappa1", "tq0", "tq1", "mu0", "mu_a",
 DENSE_QUANTITIES = ("p", "zeta0", "zeta_U", "eta_k", "eta", "lambda", "kappa_k", "kappa", "mu_k", "mu")
 
 
+#: Each dense quantity as a sum of products (alpha part) x (phi part): quantity -> list of
+#: (phi factor, [(response entry, constant), ...]) with the alpha part the sum of constant * entry;
+#: "one" is the entry 1, "p1" the entry 2^{d-2}(1 + alpha).  Derived from the formulas of the
+#: module docstring with x = phi chi, x/chi = phi.
+TERMS = {
+    "p": [("one", [("one", 1.0)]), ("x", [("p1", 1.0)])],
+    "zeta0": [("chi", [("zeta", 1.0)])],
+    "zeta_U": [("x", [("z10", 1.0), ("z11", 1.0)])],
+    "eta_k": [("ichi", [("eta0", 1.0)]), ("phi", [("eta1", 1.0)])],
+    "eta": [("ichi", [("eta0", 1.0)]), ("phi", [("eta1", 1.0), ("tp0", 1.0)]),
+            ("phix", [("tp1", 1.0), ("lc", "bulk")])],
+    "lambda": [("phix", [("lc", 1.0)])],
+    "kappa_k": [("ichi", [("kappa0", 1.0)]), ("phi", [("kappa1", 1.0)])],
+    "kappa": [("ichi", [("kappa0", 1.0)]), ("phi", [("kappa1", 1.0), ("tq0", 1.0)]),
+              ("phix", [("tq1", 1.0), ("kc", 1.0)])],
+    "mu_k": [("ichi", [("mu0", 1.0)]), ("pD_chi", [("mu_a", 1.0)]), ("phi1D", [("mu_b", 1.0)]),
+             ("phi1hD", [("mu_c", 1.0)])],
+    "mu": [("ichi", [("mu0", 1.0)]), ("pD_chi", [("mu_a", 1.0)]), ("phi1D", [("mu_b", 1.0)]),
+           ("phi1hD", [("mu_c", 1.0)]), ("phi", [("tB0", 1.0)]), ("phi2D", [("tBa", 1.0)]),
+           ("phix1D", [("tBb", 1.0)]), ("phix1hD", [("tBc", 1.0)])],
+}
+
+
+#: The phi factors of :data:`TERMS`, in the order of the rows of :func:`phi_factors`.
+FACTORS = ("one", "x", "chi", "ichi", "phi", "phix", "pD_chi", "phi1D", "phi1hD", "phi2D", "phix1D", "phix1hD")
+#: The alpha entries: the response and the two method-independent ones.
+ENTRIES = RESPONSE_NAMES + ("one", "p1")
+
+
+def _compile(dim):
+    """TERMS as arrays: the constant matrix M (terms x ENTRIES), each term's factor row, quantity slices."""
+    rows, fac, slices = [], [], {}
+    for q in DENSE_QUANTITIES:
+        start = len(rows)
+        for name, entries in TERMS[q]:
+            row = np.zeros(len(ENTRIES))
+            for k, c in entries:
+                row[ENTRIES.index(k)] = dim / (dim + 2.0) if c == "bulk" else c
+            rows.append(row)
+            fac.append(FACTORS.index(name))
+        slices[q] = slice(start, len(rows))
+    return np.array(rows), np.array(fac), slices
+
+
+_COMPILED = {d: _compile(d) for d in (2, 3)}
+
+
+def phi_factors(phi, chi, dlnchi_dphi):
+    """The phi factors of :data:`TERMS`: array (len(FACTORS),) + the broadcast shape of the inputs."""
+    phi = np.asarray(phi, dtype=float)
+    chi = np.asarray(chi, dtype=float)
+    pD = phi * np.asarray(dlnchi_dphi, dtype=float)
+    x = phi * chi
+    px = phi * x
+    F = np.empty((len(FACTORS),) + np.broadcast(phi, chi, pD).shape)
+    F[0] = 1.0
+    F[1], F[2], F[3], F[4], F[5] = x, chi, 1.0 / chi, phi, px
+    F[6], F[7], F[8], F[9] = pD / chi, phi * (1.0 + pD), phi * (1.0 + 0.5 * pD), phi * pD
+    F[10], F[11] = px * (1.0 + pD), px * (1.0 + 0.5 * pD)
+    return F
+
+
+def entries(r, alpha, dim, difference=False):
+    """The alpha entries (:data:`ENTRIES`) as one array (len(ENTRIES),) + shape of alpha.
+
+    With ``difference`` (``r`` a difference of two responses) the entries ``one`` and ``p1``, which
+    do not depend on the method, are zero.
+    """
+    alpha = np.asarray(alpha, dtype=float)
+    shape = np.broadcast(alpha, *(np.asarray(r[k]) for k in RESPONSE_NAMES)).shape
+    R = np.empty((len(ENTRIES),) + shape)
+    for i, k in enumerate(RESPONSE_NAMES):
+        R[i] = r[k]
+    R[-2] = 0.0 if difference else 1.0
+    R[-1] = 0.0 if difference else 2.0 ** (dim - 2) * (1.0 + alpha)
+    return R
+
+
+def error_entries(err, alpha):
+    """|error| of each entry of :data:`ENTRIES` (``one``, ``p1`` exact), shaped as :func:`entries`."""
+    alpha = np.asarray(alpha, dtype=float)
+    shape = np.broadcast(alpha, *(np.asarray(err.get(k, 0.0)) for k in RESPONSE_NAMES)).shape
+    E = np.zeros((len(ENTRIES),) + shape)
+    for i, k in enumerate(RESPONSE_NAMES):
+        E[i] = np.abs(err.get(k, 0.0))
+    return E
+
+
+def _terms(R, F, dim, bound):
+    M, fac, slices = _COMPILED[dim]
+    A = np.tensordot(np.abs(M) if bound else M, R, (1, 0))  # (terms,) + alpha shape
+    B = np.abs(F[fac]) if bound else F[fac]  # (terms,) + phi shape
+    return A, B, slices
+
+
 def combine(r, phi, chi, dlnchi_dphi, alpha, dim):
     r"""Dense coefficients from a response (module docstring).
 
@@ -56,62 +151,40 @@ def combine(r, phi, chi, dlnchi_dphi, alpha, dim):
         zeta_U div U), eta*, lambda* (bulk viscosity / eta0), kappa*, mu* = n mu/(T kappa0) and the
         kinetic parts eta_k*, kappa_k*, mu_k* (units of docs/enskog.md §1).
     """
-    phi = np.asarray(phi, dtype=float)
-    chi = np.asarray(chi, dtype=float)
-    D = np.asarray(dlnchi_dphi, dtype=float)
-    x = phi * chi
-    pD = phi * D
-    kappa_k = (r["kappa0"] + x * r["kappa1"]) / chi
-    mu_k = (r["mu0"] + pD * r["mu_a"] + x * (1.0 + pD) * r["mu_b"] + x * (1.0 + 0.5 * pD) * r["mu_c"]) / chi
-    eta_k = (r["eta0"] + x * r["eta1"]) / chi
-    lam = phi * x * r["lc"]
-    return {
-        "p": 1.0 + 2.0 ** (dim - 2) * (1.0 + np.asarray(alpha, dtype=float)) * x,
-        "zeta0": chi * r["zeta"],
-        "zeta_U": x * (r["z10"] + r["z11"]),
-        "eta_k": eta_k,
-        "eta": eta_k + phi * (r["tp0"] + x * r["tp1"]) + dim / (dim + 2.0) * lam,
-        "lambda": lam,
-        "kappa_k": kappa_k,
-        "kappa": kappa_k + phi * (r["tq0"] + x * r["tq1"]) + phi * x * r["kc"],
-        "mu_k": mu_k,
-        "mu": mu_k + phi * (r["tB0"] + pD * r["tBa"] + x * (1.0 + pD) * r["tBb"] + x * (1.0 + 0.5 * pD) * r["tBc"]),
-    }
+    return sum_of_products(entries(r, alpha, dim), phi_factors(phi, chi, dlnchi_dphi), dim)
 
 
 def propagate(r, err, phi, chi, dlnchi_dphi, alpha, dim):
     """Error bounds of :func:`combine`: sum over the response entries of |d quantity / d entry| * error.
 
-    ``err`` maps :data:`RESPONSE_NAMES` to absolute errors (missing entries: 0).  Every quantity of
-    :func:`combine` is linear in each entry; the derivatives are written out here (``r`` is not
-    needed; it is accepted so that the call mirrors :func:`combine`).
+    ``err`` maps :data:`RESPONSE_NAMES` to absolute errors (missing entries: 0).  Every quantity is
+    linear in each entry, with the derivative the phi factor of its term (:data:`TERMS`) times the
+    term's constant.
     """
-    phi = np.asarray(phi, dtype=float)
-    chi = np.asarray(chi, dtype=float)
-    D = np.asarray(dlnchi_dphi, dtype=float)
-    x = phi * chi
-    pD = phi * D
-    zero = np.zeros(np.broadcast(phi, chi, D, np.asarray(alpha)).shape)
+    return sum_of_products(error_entries(err, alpha), phi_factors(phi, chi, dlnchi_dphi), dim, bound=True)
 
-    def e(k):
-        return np.abs(np.asarray(err.get(k, 0.0), dtype=float))
 
-    ic = 1.0 / chi
-    cb, cc = np.abs(x * (1.0 + pD)), np.abs(x * (1.0 + 0.5 * pD))
-    apD = np.abs(pD)
-    kappa_k = ic * (e("kappa0") + x * e("kappa1"))
-    mu_k = ic * (e("mu0") + apD * e("mu_a") + cb * e("mu_b") + cc * e("mu_c"))
-    eta_k = ic * (e("eta0") + x * e("eta1"))
-    lam = phi * x * e("lc")
-    return {
-        "p": zero,
-        "zeta0": zero + chi * e("zeta"),
-        "zeta_U": zero + x * (e("z10") + e("z11")),
-        "eta_k": zero + eta_k,
-        "eta": zero + eta_k + phi * (e("tp0") + x * e("tp1")) + dim / (dim + 2.0) * lam,
-        "lambda": zero + lam,
-        "kappa_k": zero + kappa_k,
-        "kappa": zero + kappa_k + phi * (e("tq0") + x * e("tq1")) + phi * x * e("kc"),
-        "mu_k": zero + mu_k,
-        "mu": zero + mu_k + phi * (e("tB0") + apD * e("tBa") + cb * e("tBb") + cc * e("tBc")),
-    }
+def sum_of_products(R, F, dim, bound=False):
+    """Each quantity's sum over its :data:`TERMS` of alpha part x phi factor (broadcasting).
+
+    ``R``: :func:`entries` (or :func:`error_entries` with ``bound``, which takes absolute values of
+    the constants and factors); ``F``: :func:`phi_factors`.
+    """
+    A, B, slices = _terms(R, F, dim, bound)
+    out = {}
+    for q, sl in slices.items():
+        acc = A[sl.start] * B[sl.start]
+        for t in range(sl.start + 1, sl.stop):
+            acc = acc + A[t] * B[t]
+        out[q] = acc
+    return out
+
+
+def combine_grid(R, F, dim, bound=False):
+    """:func:`sum_of_products` on the grid of every phi value x every alpha value.
+
+    ``R`` (len(ENTRIES), n_alpha) and ``F`` (len(FACTORS), n_phi); returns quantity -> array
+    (n_phi, n_alpha), one matrix product per quantity.
+    """
+    A, B, slices = _terms(R, F, dim, bound)
+    return {q: B[sl].T @ A[sl] for q, sl in slices.items()}

@@ -543,12 +543,12 @@ def _progress_bar(label, stderr):
 def _cmd_dense_table(args):
     from granular_transport.io.dense_table import dense_table
 
-    sonine = [f"--{n.replace('_', '-')}" for n in ("order", "hcs_order", "weight", "quantities") if getattr(args, n)]
+    bad = ["--quantities"] if args.quantities else []
     if args.hcs_linear:
-        sonine.append("--hcs-linear")
-    if sonine:
-        raise ValueError(f"{sonine[0]} is not available with --phi (the dense gas): use --method and --level")
-    opts = {"level": args.level} if args.level is not None else {}
+        bad.append("--hcs-linear")
+    if bad:
+        raise ValueError(f"{bad[0]} is not available with --phi (the dense gas: every quantity, nonlinear HCS)")
+    opts = {k: getattr(args, k) for k in ("level", "order", "hcs_order", "weight") if getattr(args, k) is not None}
     t = dense_table(args.alpha, args.phi, dim=args.dim, method=args.method, chi=args.chi, dlnchi_dphi=args.dlnchi_dphi,
                     columns=args.columns, layout=args.layout, quantity=args.quantity or "eta", tol=args.tol, **opts)
     kwargs = {"metadata": True} if (args.format == "csv" and args.comments) else {}

@@ -144,6 +144,19 @@ class Sonine(Method):
         flag_hcs(est, st, order)
         return est
 
+    #: Dense gas: the same N, K and weight (the HCS is nonlinear).
+    dense_options = transport_options[:3]
+    dense_measured = True
+
+    def solve_dense(self, alpha, dim, order, hcs_order, weight):
+        from granular_transport.enskog.sonine_response import response_sonine
+
+        return Estimate(alpha=alpha, dim=dim, method=self.name,
+                        label=f"sonine dense response (N={order}, K={hcs_order}, weight={weight})",
+                        values=response_sonine(alpha, dim, order, hcs_order, weight), errors={},
+                        options={"order": order, "hcs_order": hcs_order, "weight": weight},
+                        error_estimate="|value - converged| + error bound of the converged dense value")
+
     def solve_transport(self, alpha, dim, quantities, order, hcs_order, weight, hcs_nonlinear):
         return in_blocks(lambda part: self.transport_block(part, dim, quantities, order, hcs_order, weight,
                                                            hcs_nonlinear), alpha)

@@ -77,7 +77,7 @@ def response(alpha, dim):
     vals = {k: dv[q] for k, q in DILUTE.items()}
     errs = {k: de[q] for k, q in DILUTE.items()}
     names, C, err = _tables(dim)
-    V = np.polynomial.chebyshev.chebval(2.0 * alpha - 1.0, C.T)  # (len(names), n)
+    V = C @ np.polynomial.chebyshev.chebvander(2.0 * alpha - 1.0, C.shape[1] - 1).T  # (len(names), n)
     idx = np.minimum((alpha * err.shape[1]).astype(np.intp), err.shape[1] - 1)
     for i, k in enumerate(names):
         vals[k] = V[i]
