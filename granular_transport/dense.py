@@ -58,6 +58,16 @@ def _cached_contact_value(chi, phi, dim):
     return contact_value(chi, phi, dim)
 
 
+def _unique(x):
+    """Distinct values of ``x`` (sorted) and the index of each element among them, shaped like ``x``
+    (values already strictly increasing: no sort)."""
+    flat = x.ravel()
+    if flat.size < 2 or np.all(flat[1:] > flat[:-1]):
+        return flat, np.arange(flat.size).reshape(x.shape)
+    u, inv = np.unique(flat, return_inverse=True)
+    return u, inv.reshape(x.shape)
+
+
 def _expander(inv_p, inv_a, shape):
     """A function: an array on the (distinct phi) x (distinct alpha) grid -> its values at every
     (phi, alpha) of the broadcast shape (whole rows and columns in the outer layout phi (m, 1) x
@@ -101,12 +111,10 @@ def dense_transport(alpha, phi, dim, method, chi, dlnchi_dphi, quantities, rtol,
         raise ValueError(f"alpha (shape {alpha.shape}) and phi (shape {phi.shape}) must broadcast together") from None
     m = solvers.get(method, "dense")
     opts = solvers.check_options(m, "dense", options)
-    p_u, inv_p = np.unique(phi, return_inverse=True)
-    inv_p = inv_p.reshape(phi.shape)
+    p_u, inv_p = _unique(phi)
     cu, du, model = contact_values(chi, p_u, dim, dlnchi_dphi)
     chi_v, dln_v = cu[inv_p], du[inv_p]
-    a_u, inv = np.unique(alpha, return_inverse=True)
-    inv = inv.reshape(alpha.shape)
+    a_u, inv = _unique(alpha)
     est = m.solve_dense(a_u, dim, **opts)
     grid = p_u.size * a_u.size <= int(np.prod(shape, dtype=np.int64))
     if grid:  # every distinct (phi, alpha) pair once, by matrix products (response.combine_grid)
@@ -145,7 +153,6 @@ def dense_transport(alpha, phi, dim, method, chi, dlnchi_dphi, quantities, rtol,
     r = {"a2": a2}
 
     def full(x):
-        x = np.asarray(x)
         return x if x.shape == shape else np.broadcast_to(x, shape).copy()
 
     judged = JUDGED if quantities is None else tuple(q for q in quantities if q in DENSE_QUANTITIES)

@@ -65,7 +65,7 @@ ENTRIES = RESPONSE_NAMES + ("one", "p1")
 
 
 def _compile(dim):
-    """TERMS as arrays: the constant matrix M (terms x ENTRIES), each term's factor row, quantity slices."""
+    """TERMS as arrays: the constant matrix M (terms x ENTRIES) and |M|, each term's factor row, quantity slices."""
     rows, fac, slices = [], [], {}
     for q in DENSE_QUANTITIES:
         start = len(rows)
@@ -76,7 +76,8 @@ def _compile(dim):
             rows.append(row)
             fac.append(FACTORS.index(name))
         slices[q] = slice(start, len(rows))
-    return np.array(rows), np.array(fac), slices
+    M = np.array(rows)
+    return M, np.abs(M), np.array(fac), slices
 
 
 _COMPILED = {d: _compile(d) for d in (2, 3)}
@@ -124,8 +125,8 @@ def error_entries(err, alpha):
 
 
 def _terms(R, F, dim, bound):
-    M, fac, slices = _COMPILED[dim]
-    A = np.tensordot(np.abs(M) if bound else M, R, (1, 0))  # (terms,) + alpha shape
+    M, absM, fac, slices = _COMPILED[dim]
+    A = ((absM if bound else M) @ R.reshape(R.shape[0], -1)).reshape((M.shape[0],) + R.shape[1:])
     B = np.abs(F[fac]) if bound else F[fac]  # (terms,) + phi shape
     return A, B, slices
 

@@ -43,17 +43,37 @@ def data():
 
 @lru_cache(maxsize=None)
 def _tables(dim):
+    """Every response entry as one array: (names, C (entries, degree + 1), offsets, 1 - alpha and
+    1 - alpha^2 factor masks, error bins (entries, bins)); the dilute entries from the dilute series."""
+    from granular_transport.symbolic.converged import QUANTITIES, representation
+
     raw = data()
     ent = raw["dims"][str(dim)]
-    names = tuple(raw["entries"])
-    deg = max(len(ent[k]["coef"]) for k in names)
+    dense = tuple(raw["entries"])
+    rep = representation(dim)
+    names = tuple(DILUTE) + dense
+    deg = max(max(len(ent[k]["coef"]) for k in dense), rep.C.shape[0])
     C = np.zeros((len(names), deg))
+    offset = np.zeros(len(names))
+    kinds = []
+    err = []
     for i, k in enumerate(names):
-        C[i, :len(ent[k]["coef"])] = ent[k]["coef"]
-    # the certificate over all alpha (the check points are a few per bin, so a per-bin maximum could
-    # miss the largest deviation between them) plus the solver's error envelope of the bin
-    err = np.array([ent[k]["certificate"]["max_abs"] + np.asarray(ent[k]["solver_err_bins"]) for k in names])
-    return names, C, err
+        if k in DILUTE:
+            j = QUANTITIES.index(DILUTE[k])
+            C[i, :rep.C.shape[0]] = rep.C[:, j]
+            offset[i] = rep.offset[j]
+            kinds.append(rep.factor[j])
+            err.append(np.asarray(rep.err_bins[:, j]))
+        else:
+            C[i, :len(ent[k]["coef"])] = ent[k]["coef"]
+            kinds.append("1")
+            # the certificate over all alpha (the check points are a few per bin, so a per-bin maximum
+            # could miss the largest deviation between them) plus the solver's error envelope of the bin
+            err.append(ent[k]["certificate"]["max_abs"] + np.asarray(ent[k]["solver_err_bins"]))
+    if len({e.size for e in err}) != 1:
+        raise DenseDataError(f"{DATA_FILE}: its alpha bins differ from those of the dilute series; regenerate it")
+    kinds = np.array(kinds)
+    return names, C, offset, kinds == "1-alpha", kinds == "1-alpha^2", np.array(err)
 
 
 def version():
@@ -67,19 +87,18 @@ def version():
 def response(alpha, dim):
     """The converged dense response at the flat float array ``alpha``: (values, errors) dicts of arrays.
 
-    Entries of :data:`DILUTE` come from :func:`granular_transport.symbolic.converged.evaluate`; the
-    others from this module's series, with the error bound of their alpha bin.
+    The entries of :data:`DILUTE` are the dilute converged series (the values of
+    :func:`granular_transport.symbolic.converged.evaluate`, to rounding), the others this module's
+    series; all are summed in one matrix product.  Errors: the bound of the alpha bin.
     """
-    from granular_transport.symbolic.converged import evaluate
-
     alpha = np.asarray(alpha, dtype=float).ravel()
-    dv, de = evaluate(alpha, dim, tuple(DILUTE.values()))
-    vals = {k: dv[q] for k, q in DILUTE.items()}
-    errs = {k: de[q] for k, q in DILUTE.items()}
-    names, C, err = _tables(dim)
-    V = C @ np.polynomial.chebyshev.chebvander(2.0 * alpha - 1.0, C.shape[1] - 1).T  # (len(names), n)
+    names, C, offset, f1, f2, err = _tables(dim)
+    # T_k(t) = cos(k arccos t): one vectorised call (round-off ~ k eps, below 1e-13 at these degrees)
+    T = np.cos(np.arange(C.shape[1])[:, None] * np.arccos(np.clip(2.0 * alpha - 1.0, -1.0, 1.0))[None, :])
+    V = C @ T  # (len(names), n)
+    V[f1] *= 1.0 - alpha
+    V[f2] *= 1.0 - alpha * alpha
+    V += offset[:, None]
     idx = np.minimum((alpha * err.shape[1]).astype(np.intp), err.shape[1] - 1)
-    for i, k in enumerate(names):
-        vals[k] = V[i]
-        errs[k] = err[i, idx]
-    return vals, errs
+    E = err[:, idx]
+    return dict(zip(names, V)), dict(zip(names, E))
