@@ -11,7 +11,6 @@ nav:
   - Home: index.md
   - Theory and conventions: theory.md
   - Architecture: architecture.md
-  - Enskog (dense gas): enskog.md
   - Hydrodynamic stability: hydrodynamics.md
   - Kinetic spectrum: spectrum.md
   - Python API: api.md

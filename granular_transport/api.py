@@ -42,7 +42,7 @@ def closed_form(quantity, method="first-sonine", dim=3, dense=False):
     quantity : str
         ``first-sonine``, ``modified-sonine``: one of eta, kappa, mu, zeta, a2, nu_eta, nu_kappa;
         ``converged``: one of eta, kappa, mu, zeta, a2, a3.  With ``dense``: one of p, zeta0,
-        zeta_U, eta_k, eta, lambda, kappa_k, kappa, mu_k, mu (docs/enskog.md §1: p* = p/(nT),
+        zeta_U, eta_k, eta, lambda, kappa_k, kappa, mu_k, mu (docs/theory.md, Enskog §1: p* = p/(nT),
         zeta0* = zeta0/nu0, zeta_U [-], eta* = eta/eta0, bulk viscosity lambda* = lambda/eta0,
         kappa* = kappa/kappa0, mu* = n mu/(T kappa0), and the kinetic parts eta_k, kappa_k, mu_k).
     method : {"first-sonine", "modified-sonine", "converged"}
@@ -53,12 +53,12 @@ def closed_form(quantity, method="first-sonine", dim=3, dense=False):
     dim : {2, 3}
         Dimension.
     dense : bool
-        The moderately dense gas (Enskog, docs/enskog.md): an expression in the symbols ``alpha``,
+        The moderately dense gas (Enskog, docs/theory.md (Enskog)): an expression in the symbols ``alpha``,
         ``phi`` (solid fraction; d = 3: pi n sigma^3/6, d = 2: pi n sigma^2/4), ``chi`` (contact value
         at phi) and ``dlnchi_dphi`` (d ln chi/d phi), so that a code can use its own chi.
-        ``first-sonine``: docs/enskog.md §6 exactly, with the dilute a2, nu_eta*, nu_kappa*, zeta* of
+        ``first-sonine``: docs/theory.md, Enskog §6 exactly, with the dilute a2, nu_eta*, nu_kappa*, zeta* of
         ``closed_form(q, "first-sonine", dim)`` inserted; ``converged``: the response decomposition of
-        docs/enskog.md §11 with each entry's certified series
+        docs/theory.md, Enskog §11 with each entry's certified series
         (:func:`granular_transport.symbolic.dense_forms.dense_closed_form`).
 
     Returns
@@ -236,7 +236,7 @@ def transport(alpha, dim=3, method=None, tol=None, quantities=None, rtol=RTOL, a
     phi : float or array_like, optional
         Packing fraction [-] (d = 3: pi n sigma^3/6, d = 2: pi n sigma^2/4), >= 0 and below the
         chi model's limit; broadcast with alpha.  Given (even 0): the moderately dense gas of Enskog
-        theory (docs/enskog.md), returned as a
+        theory (docs/theory.md (Enskog)), returned as a
         :class:`~granular_transport.results.DenseTransportResult` (pressure, cooling rate and its
         first-order coefficient zeta_U, shear and bulk viscosity, kappa*, mu* and their kinetic
         parts); phi = 0 gives the dilute values of the method.  Omitted: the dilute gas.

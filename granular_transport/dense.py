@@ -174,7 +174,7 @@ def dense_transport(alpha, phi, dim, method, chi, dlnchi_dphi, quantities, rtol,
                                                                    for q in bad)
                            + "); see errors and diagnostics", stacklevel=4)
     meta = {**meta_extra, "method": m.name, **est.fixed, **opts, "dim": dim, "chi": model,
-            "error_estimate": how, "rtol": rtol, "atol": atol, "units": "docs/enskog.md section 1"}
+            "error_estimate": how, "rtol": rtol, "atol": atol, "units": "docs/theory.md, Enskog section 1"}
     out = {("lambda_" if q == "lambda" else q): shaped(full(vals[q]), shape) for q in DENSE_QUANTITIES}
     return DenseTransportResult(
         alpha=shaped(full(alpha), shape), phi=shaped(full(phi), shape), chi=shaped(full(chi_v), shape),

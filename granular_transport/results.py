@@ -226,7 +226,7 @@ DENSE_FIELDS = ("p", "zeta0", "zeta_U", "eta", "eta_k", "lambda_", "kappa", "kap
 class DenseTransportResult:
     """Navier-Stokes coefficients of a moderately dense granular gas (Enskog theory), with errors.
 
-    Reduced units of ``docs/enskog.md`` §1: those of the dilute elastic gas at the same n and T.
+    Reduced units of ``docs/theory.md`` (Enskog) §1: those of the dilute elastic gas at the same n and T.
 
     Attributes
     ----------

@@ -36,7 +36,7 @@ With ``temperature_in_kelvin=True`` the temperature argument is read in kelvin,
 T[J] = k_B T[K], and kappa is returned for a gradient of T in kelvin, kappa[K] = k_B kappa,
 in W m^-1 K^-1 (3D) or W K^-1 (2D); eta, mu and zeta do not change meaning.
 
-The dense gas (Enskog, ``docs/enskog.md`` §1) uses the same units, so in addition
+The dense gas (Enskog, ``docs/theory.md`` (Enskog) §1) uses the same units, so in addition
 
 .. math::
 
@@ -181,7 +181,7 @@ class DimensionalResult:
         return f"DimensionalResult({parts})"
 
 
-#: Reduced quantities :func:`dimensional` converts: keyword (= attribute) -> how (docs/enskog.md §1).
+#: Reduced quantities :func:`dimensional` converts: keyword (= attribute) -> how (docs/theory.md, Enskog §1).
 CONVERSIONS = {"eta": "eta0", "kappa": "kappa0", "mu": "T kappa0/n", "zeta": "nu0", "p": "n T", "zeta0": "nu0",
                "zeta_U": "1", "lambda_": "eta0", "eta_k": "eta0", "kappa_k": "kappa0", "mu_k": "T kappa0/n"}
 
@@ -264,7 +264,7 @@ def dimensional(result=None, *, sigma, T, m=None, n=None, rho_p=None, phi=None, 
         finite real numbers.  (Values taken from ``result`` are passed through as they are:
         there NaN marks a quantity the solver did not compute.)
     p, zeta0, zeta_U, lambda_ : float or array_like, optional
-        Dense gas (docs/enskog.md §1): reduced pressure p* = p/(nT), cooling rate
+        Dense gas (docs/theory.md, Enskog §1): reduced pressure p* = p/(nT), cooling rate
         zeta0* = zeta0/nu0, first-order cooling coefficient zeta_U (zeta = zeta0 + zeta_U div U;
         dimensionless, passed through) and bulk viscosity lambda* = lambda/eta0 [-].
     eta_k, kappa_k, mu_k : float or array_like, optional

@@ -43,7 +43,7 @@ def block():
     lines = [BEGIN, "", "## 8. The dense gas: Sonine approximations against the converged Enskog coefficients", "",
              "`python scripts/make_dense_accuracy.py`: relative deviation (approximation / converged − 1, in %) of "
              "`transport(alpha, phi=phi, method=...)` from the converged default, d = 3 with Carnahan–Starling "
-             "χ and d = 2 with Henderson χ (the logarithmic derivative ∂ln χ/∂φ, docs/enskog.md §4.4).  "
+             "χ and d = 2 with Henderson χ (the logarithmic derivative ∂ln χ/∂φ, docs/theory.md, Enskog §4.4).  "
              "`first-sonine` is the Garzó–Dufty (1999) set that MFIX `GD_99` implements; `modified-sonine` "
              "is Garzó–Tenneti–Subramaniam–Hrenya (2012).  At α = 1, where μ* = 0 (the converged value is 0 within its bound, 1e-6), the entry is 0.  The converged values "
              "carry error bounds of at most 1e-4 relative (`DenseTransportResult.errors`).", ""]

@@ -25,7 +25,7 @@ Garzo2012Conductivity.C`` (``kappa``), in units of rho_p d sqrt(Theta); reduced 
 eta0 = (5 sqrt(pi)/96) rho_p d sqrt(Theta) and kappa0 = (15/4) eta0 / m (sedFoam's kappa multiplies
 grad Theta, Theta = T/m). C++ integer division is kept where sedFoam has it (``7/16`` = 0).
 
-All quantities are reduced as in ``docs/enskog.md`` §1; d = 3.
+All quantities are reduced as in ``docs/theory.md`` (Enskog) §1; d = 3.
 """
 import numpy as np
 

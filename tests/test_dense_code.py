@@ -3,8 +3,8 @@
 References:
 
 - first-sonine: ``transport(alpha, dim, phi=..., method="first-sonine")`` (its own evaluation of the
-  response of docs/enskog.md section 11), and at alpha = 1 the first Enskog approximation of
-  docs/enskog.md section 8 (Chapman & Cowling for spheres, Gass for disks), exactly;
+  response of docs/theory.md, Enskog section 11), and at alpha = 1 the first Enskog approximation of
+  docs/theory.md, Enskog section 8 (Chapman & Cowling for spheres, Gass for disks), exactly;
 - converged: ``transport(alpha, dim, phi=...)`` (the shipped dense series combined by
   granular_transport.enskog.response.combine); the generated C and Fortran are compiled with the
   system compilers (skipped when absent), as in tests/test_series_code.py.
@@ -93,7 +93,7 @@ def test_first_sonine_closed_forms_equal_transport(dim, phi):
 
 
 def test_first_sonine_structure_and_elastic_limit():
-    """zeta_U, lambda* are phi chi, phi^2 chi times functions of alpha; alpha = 1 is docs/enskog.md section 8."""
+    """zeta_U, lambda* are phi chi, phi^2 chi times functions of alpha; alpha = 1 is docs/theory.md, Enskog section 8."""
     alpha, phi, chi, D = SYMS
     cf = {(q, d): gt.closed_form(q, dim=d, dense=True) for q in QUANTITIES for d in (2, 3)}
     for d in (2, 3):

@@ -22,7 +22,7 @@ from granular_transport.enskog.response import DENSE_QUANTITIES, RESPONSE_NAMES,
 
 
 def _maxwell_integrals(dim, alpha, a2):
-    """The pair integrals of docs/enskog.md §5 by the speed-grid quadrature, HCS phi_M (1 + a2 S_2)."""
+    """The pair integrals of docs/theory.md, Enskog §5 by the speed-grid quadrature, HCS phi_M (1 + a2 S_2)."""
     n, cmax = 48, 9.0
     c, W = radial_rule(n, cmax, dim)
     x, X = c * c, cmax * cmax
@@ -70,7 +70,7 @@ def test_grid_transfer_integrals_equal_the_exact_ones(dim):
 def test_dense_sources_carry_no_momentum(dim, alpha):
     # exact: the A and B equations are solvable only if their sources carry no momentum; the
     # transfer part (with the radial HCS) must cancel the pressure part 2^{d-2}(1+alpha) and
-    # 2^{d-1}(1+alpha) (docs/enskog.md §4.4) -- this fixes the normalisation n sigma^d / phi.
+    # 2^{d-1}(1+alpha) (docs/theory.md, Enskog §4.4) -- this fixes the normalisation n sigma^d / phi.
     sy = transport_system(alpha, dim, RESOLUTIONS[dim][1])
     disc, f, x = sy.hcs["disc"], sy.f, sy.x
     dphi = -f * disc.slope(sy.hcs["theta"], disc.c) / (2.0 * disc.c)
@@ -89,7 +89,7 @@ def test_elastic_limit_ratios_at_any_resolution(dim):
     # source times a constant, and the collisional flux depends on the first Sonine coefficient
     # only -- so kappa1/kappa0 = tq0/kappa0 = 3 2^{d-1}/(d+2), eta1/eta0 = tp0/eta0 = 2^d/(d+2),
     # whatever the discretisation; and kc, lc are the exact Maxwellian values 2^{2d+2}(d-1)/(pi(d+2)^2),
-    # 2^{2d+2}/(pi(d+2)) (docs/enskog.md §6.3 at alpha = 1, a2 = 0).
+    # 2^{2d+2}/(pi(d+2)) (docs/theory.md, Enskog §6.3 at alpha = 1, a2 = 0).
     r = response_level(1.0, dim, RESOLUTIONS[dim][1])
     rq, re = 3 * 2 ** (dim - 1) / (dim + 2), 2 ** dim / (dim + 2)
     assert r["kappa1"] / r["kappa0"] == pytest.approx(rq, rel=1e-7)
@@ -206,7 +206,7 @@ def test_bad_dense_input_is_a_clear_error(kwargs, match):
 
 def test_first_sonine_dense_is_the_published_gd99_set():
     # Garzo & Dufty 1999 as transcribed in MFIX GT_PDE_GD (enskog.gd99_first_sonine, typed by hand),
-    # with the logarithmic derivative the derivation settles (docs/enskog.md §4.4)
+    # with the logarithmic derivative the derivation settles (docs/theory.md, Enskog §4.4)
     from granular_transport.enskog import gd99_first_sonine as gd
 
     a = np.linspace(0.0, 1.0, 21)

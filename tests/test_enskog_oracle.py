@@ -123,7 +123,7 @@ def test_prototype_dilute_limit_is_published_first_sonine(dim):
 @pytest.mark.parametrize("model", ["carnahan-starling", "torquato", "ma-ahmadi"])
 @pytest.mark.parametrize("phi", [0.2, 0.45, 0.58])
 def test_momentum_conservation_requires_log_derivative(model, phi):
-    """Solubility: the grad ln n source must carry no momentum (docs/enskog.md section 4).
+    """Solubility: the grad ln n source must carry no momentum (docs/theory.md, Enskog section 4).
 
     Kinetic part: (d/2)(p* - 1 + phi dp*/dphi), with dp*/dphi by a central finite difference of
     the engine's p*(phi) (an independent step); transfer part: n sigma^d chi (1 + phi D/2) M_B.

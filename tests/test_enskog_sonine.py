@@ -1,6 +1,6 @@
 """The dense response of the Sonine Galerkin method (granular_transport.enskog.sonine_response).
 
-References: the first-Sonine dense set derived in docs/enskog.md (enskog.first_sonine: the closed
+References: the first-Sonine dense set derived in docs/theory.md (Enskog) (enskog.first_sonine: the closed
 forms, linear in a2); elastic Enskog theory (Chapman & Cowling, The Mathematical Theory of
 Non-uniform Gases, 3rd ed. 1970, ch. 16: the transfer source is proportional to the dilute source
 and the collisional fluxes see only the first Sonine coefficient); the Sonine-free radial response
@@ -54,7 +54,7 @@ def test_elastic_ratios_at_any_order(dim, weight):
             assert abs(r[k]) < 1e-11, (N, k)
 
 
-# --- check 1: N = 1 against the first-Sonine closed forms (docs/enskog.md §5-7) --------------
+# --- check 1: N = 1 against the first-Sonine closed forms (docs/theory.md, Enskog §5-7) --------------
 
 @pytest.mark.parametrize("dim", DIMS)
 def test_elastic_first_order_equals_first_sonine_closed_form(dim):
@@ -122,7 +122,7 @@ def test_grid_quadrature_reproduces_the_galerkin_dilute_sources(dim):
 
 @pytest.mark.parametrize("dim", DIMS)
 def test_transfer_sources_carry_no_momentum(dim):
-    # solubility (docs/enskog.md §4.4): the momentum moment (test c, p = 0) of each total source,
+    # solubility (docs/theory.md, Enskog §4.4): the momentum moment (test c, p = 0) of each total source,
     # transfer plus pressure term, vanishes for the Sonine HCS; the transfer part alone does not
     al = np.array([0.5, 0.9])
     a_full, _ = state(al, dim, 6)

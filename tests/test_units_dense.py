@@ -1,7 +1,7 @@
 """SI values of the dense-gas (Enskog) coefficients: dimensional() with a DenseTransportResult and with
 the material density rho_p and the solid fraction phi instead of m and n.
 
-Hand-computed references (docs/enskog.md section 1; granular_transport/units.py):
+Hand-computed references (docs/theory.md, Enskog section 1; granular_transport/units.py):
 
 - 3D glass beads, sigma = 1 mm, rho_p = 2500 kg/m^3, phi = 0.3, T = 1e-9 J:
   V_p = pi sigma^3/6 = 5.235987755982989e-10 m^3, m = 1.3089969389957472e-6 kg,

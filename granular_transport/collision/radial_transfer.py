@@ -1,7 +1,7 @@
 r"""Collisional-transfer integrals of the Enskog gas on the speed grid of the radial solvers.
 
 The first-order Enskog collision operator differs from the Boltzmann one by the *transfer term*
-(docs/enskog.md, eq. (2.1)): a pair integral with one extra factor :math:`\hat\sigma_i` and the
+(docs/theory.md (Enskog), eq. (2.1)): a pair integral with one extra factor :math:`\hat\sigma_i` and the
 gradient acting on particle 2.  With :math:`\hat\sigma = e_z` and the angular quadrature of
 :func:`granular_transport.collision.radial_quadrature.pair_geometry` (directions of
 :math:`c_1, c_2` relative to :math:`\hat\sigma`, relative azimuth averaged), every such integral is
@@ -183,7 +183,7 @@ def pair_weights(c_key, dim, n_ang=None):
         ``"P"``: :math:`g_z(z_2^2 - x_2/d)` (pressure tensor);
         ``"G"``: :math:`g_z G_z`; ``"J2"``: :math:`g_z z_2`; ``"J3"``: :math:`g_z^2 z_2`;
         ``"p"``: :math:`g_z` (pressure); ``"z"``: :math:`g_z^2` (cooling rate).  With the :math:`\Theta(\hat\sigma\cdot g)(\hat\sigma\cdot g)` of
-        ``pair_geometry`` they are the pair integrals of docs/enskog.md §5 for general
+        ``pair_geometry`` they are the pair integrals of docs/theory.md, Enskog §5 for general
         :math:`\phi(c_1), \phi(c_2)`.
     """
     n_ang = n_ang or N_ANG

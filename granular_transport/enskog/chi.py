@@ -4,7 +4,7 @@ The Enskog collision operator weighs every collision by the pair correlation at 
 :math:`\chi(\phi)`, a function of the packing fraction
 :math:`\phi = \frac{\pi^{d/2}}{2^{d-1} d\,\Gamma(d/2)}\,n\sigma^d` (d = 3: :math:`\pi n\sigma^3/6`;
 d = 2: :math:`\pi n\sigma^2/4`). The transport coefficients need :math:`\chi` and
-:math:`\partial\ln\chi/\partial\phi` (``docs/enskog.md`` §4: the density-gradient terms carry the
+:math:`\partial\ln\chi/\partial\phi` (``docs/theory.md`` (Enskog) §4: the density-gradient terms carry the
 logarithmic derivative). Every model below returns both exactly (closed-form derivative) and
 ``dchi_dphi`` = chi * dlnchi_dphi.
 
@@ -32,7 +32,7 @@ Models (name -- dimension -- formula -- source -- range):
     :math:`\chi = (1 + 2.5\phi + 4.5904\phi^2 + 4.515439\phi^3)/[1 - (\phi/\phi_m)^3]^{0.67802}`,
     :math:`\phi_m = 0.64356`; Ma & Ahmadi, J. Chem. Phys. 84, 3449 (1986). The phi^2
     coefficient 4.5904 is the one consistent with the exact fourth virial coefficient (the
-    hard-sphere value gives 4.5913); MFIX's ``rdf_mod.f`` types 4.5094 (see docs/enskog.md §9).
+    hard-sphere value gives 4.5913); MFIX's ``rdf_mod.f`` types 4.5094 (see docs/theory.md, Enskog §9).
     phi_m is the enforced limit.
 
 :func:`contact_value` resolves a model name, a user value ``chi`` (float, with its

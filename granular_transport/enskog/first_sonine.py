@@ -1,6 +1,6 @@
 r"""Dense (Enskog) first-Sonine transport coefficients from the project's own engine.
 
-Prototype. The derivation is in ``docs/enskog.md``; this module carries it out:
+Prototype. The derivation is in ``docs/theory.md`` (Enskog); this module carries it out:
 
 - the *kinetic* integral equations of the Enskog gas at fixed ``alpha`` are the dilute ones with
   the linearised collision operator and the cooling rate multiplied by the contact value
@@ -13,7 +13,7 @@ Prototype. The derivation is in ``docs/enskog.md``; this module carries it out:
   powers of pi) in d = 2 and d = 3 with the first-Sonine trial functions and the HCS to linear
   order in a2;
 - :func:`enskog_closed_form` assembles the d-dimensional first-Sonine expressions of
-  ``docs/enskog.md`` in sympy; :func:`first_sonine` evaluates them numerically.
+  ``docs/theory.md`` (Enskog) in sympy; :func:`first_sonine` evaluates them numerically.
 
 The hand-typed published 3D set (Garzó & Dufty 1999 as transcribed in MFIX) lives in
 :mod:`granular_transport.enskog.gd99_first_sonine` and is used by the tests as an independent
@@ -115,7 +115,7 @@ def linear_in_a2(expr, a2):
 def transfer_integrals(dim):
     r"""Exact pair integrals that carry the collisional transfer (d = 2 or 3).
 
-    All are linear in a2 (the HCS is phi_M [1 + a2 S_2(c^2)]); notation of ``docs/enskog.md`` §5:
+    All are linear in a2 (the HCS is phi_M [1 + a2 S_2(c^2)]); notation of ``docs/theory.md`` (Enskog) §5:
 
     - ``I_A``: source of the A (grad ln T) equation projected on c S_1(c^2), X = -1/2 d_c.(c phi);
     - ``I_B``: the same with X = phi (grad ln n);
@@ -231,7 +231,7 @@ def transfer_integrals(dim):
 
 
 def packing_constants(dim):
-    r"""Exact constants of ``docs/enskog.md`` §1.
+    r"""Exact constants of ``docs/theory.md`` (Enskog) §1.
 
     Parameters
     ----------
@@ -254,7 +254,7 @@ def packing_constants(dim):
 
 @lru_cache(maxsize=None)
 def enskog_closed_form(dim=3):
-    r"""d-dimensional first-Sonine Enskog coefficients as sympy expressions (docs/enskog.md §6).
+    r"""d-dimensional first-Sonine Enskog coefficients as sympy expressions (docs/theory.md, Enskog §6).
 
     Parameters
     ----------
@@ -278,7 +278,7 @@ def enskog_closed_form(dim=3):
     d = sympy.Integer(dim)
     nsd, kd = packing_constants(dim)
     ns = nsd * phi  # n sigma^d
-    D = dchi / chi  # d ln chi / d phi: docs/enskog.md section 4
+    D = dchi / chi  # d ln chi / d phi: docs/theory.md, Enskog section 4
 
     def lin(e):
         return linear_in_a2(sympy.expand(e), a2)
@@ -301,7 +301,7 @@ def enskog_closed_form(dim=3):
     lam = lin((1 + alpha) * chi * ns**2 * T["J2"] / (2 * d**2 * kd))
     kappa_c2 = lin(-(1 + alpha) * (d - 1) * chi * ns**2 * T["I_T"] / (d**2 * (d + 2) * kd))
     zeta10 = lin(-(1 - alpha**2) * ns * chi * T["J3"] / (2 * d**2))
-    # scalar part E* = e phi_M S_2 of f1 (docs/enskog.md section 7): e [chi nu_E <S2^2> + zeta0 P_zeta]
+    # scalar part E* = e phi_M S_2 of f1 (docs/theory.md, Enskog section 7): e [chi nu_E <S2^2> + zeta0 P_zeta]
     #   = [(2/d)(p* - 1) + zeta_U] <S2 | T d_T f0> + n sigma^d chi I_E / d,  zeta11 = (1-alpha^2) chi kappa_d e J_E / d
     x = sympy.Symbol("x", positive=True)
     nu_s = d / 2 - 1
@@ -405,7 +405,7 @@ def response_closed_form(dim=3):
     r"""The first-Sonine dense response (:mod:`granular_transport.enskog.response`) as sympy expressions.
 
     The same derivation as :func:`enskog_closed_form`, split by the powers of phi*chi and phi D
-    (docs/enskog.md, "Any order: the response decomposition"): with the dilute first-Sonine
+    (docs/theory.md (Enskog), "Any order: the response decomposition"): with the dilute first-Sonine
     :math:`\nu_\eta^*, \nu_\kappa^*, \zeta^*` and :math:`\Delta_A = \nu_\kappa^* - 2\zeta^*`,
     :math:`\Delta_B = \nu_\kappa^* - \tfrac32\zeta^*`, :math:`\Delta_C = \nu_\eta^* - \tfrac12\zeta^*`:
     :math:`\kappa_0 = \frac{d-1}{d}(1+2a_2)/\Delta_A`, :math:`\kappa_1 = \frac{d-1}{d}\frac{4}{d(d+2)}\frac{n\sigma^d}{\phi}I_A/\Delta_A`,
@@ -450,7 +450,7 @@ def response_closed_form(dim=3):
            "kc": sympy.simplify((E["kappa"] - E["kappa_k"] * (1 + E["c_q"])).subs(unit)),
            "lc": sympy.simplify(E["lambda"].subs(unit)),
            "z10": sympy.simplify(E["zeta10"].subs(unit))}
-    # zeta11 = phi chi z11 with z11 independent of phi, chi (docs/enskog.md section 7)
+    # zeta11 = phi chi z11 with z11 independent of phi, chi (docs/theory.md, Enskog section 7)
     z11 = sympy.simplify(E["zeta11"].subs({dchi: 0}) / (phi * chi))
     if z11.has(phi) or z11.has(chi):  # pragma: no cover - a derivation error
         raise AssertionError("zeta11 / (phi chi) depends on phi or chi")

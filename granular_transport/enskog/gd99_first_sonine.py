@@ -7,7 +7,7 @@ engine-built coefficients of :mod:`granular_transport.enskog.first_sonine` with 
 Source: Garzó & Dufty, Phys. Rev. E 59, 5895 (1999) ("GD99"), d = 3, first Sonine, in the
 transcription of MFIX (``model/calc_mu_s.f``, subroutine ``GT_PDE_GD``, selected by
 ``KT_TYPE = GD_99``), read there; the paper's text was not at hand. Every expression of
-:func:`gd99` was checked against that routine (see ``docs/enskog.md`` §9 for the per-expression
+:func:`gd99` was checked against that routine (see ``docs/theory.md`` (Enskog) §9 for the per-expression
 record). Notation: c* = 2 a2 with the linear a2 of van Noije & Ernst (1998),
 phi = solid fraction, chi = contact value, D = the density derivative that MFIX writes
 ``dChiOdphi`` = d chi / d phi (``rdf_mod.f``, ``DG_0DNU``).
@@ -27,7 +27,7 @@ phi = solid fraction, chi = contact value, D = the density derivative that MFIX 
 - mu* = mu_k* [1 + (6/5) phi chi (1+alpha)]
 
 ``convention="mfix"`` sets D = d chi/d phi exactly as MFIX does; ``convention="log"`` sets
-D = d ln chi / d phi, the form the derivation of ``docs/enskog.md`` §4 gives (and MFIX's own
+D = d ln chi / d phi, the form the derivation of ``docs/theory.md`` (Enskog) §4 gives (and MFIX's own
 ``GT_PDE_GTSH`` routine uses in the same two places). The term chi + phi dchi/dphi is the plain
 derivative d(phi chi)/d phi in both conventions.
 

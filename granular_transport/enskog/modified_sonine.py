@@ -70,7 +70,7 @@ def _linear_ratio(num, den, a2):
 def hcs_trial_integrals(dim):
     r"""Exact functionals of the HCS-weighted trial functions (d = 2 or 3), linear in a2.
 
-    Notation of ``docs/enskog.md`` §5 (pair integrals with weight
+    Notation of ``docs/theory.md`` (Enskog) §5 (pair integrals with weight
     :math:`\phi_M(c_1)\phi_M(c_2)\Theta(\hat\sigma\cdot g)`, :math:`h = 1 + a_2S_2`) and of the module
     docstring (trial functions :math:`\Psi_A = h\,c(S_1 - \lambda_1)`, :math:`\Psi_C = hD`,
     :math:`\Psi_E = h(S_2 + a_2\beta_0 + a_2\beta_1x)`):
@@ -191,7 +191,7 @@ def response_in_a2(dim):
         ``t*`` = :math:`c_q` (``tq*``, ``tB*``) or :math:`c_\eta` (``tp*``) per unit phi chi times the
         kinetic entry, :math:`c_q = (1+\alpha)s\,Q_A/K_A`, :math:`c_\eta = \tfrac12(1+\alpha)s\,P_C/K_C`
         (ratios to first order in a2); ``kc``, ``lc``, ``z10`` the HCS-only terms of
-        ``docs/enskog.md`` §5, §7; ``z11`` from the scalar trial function (module docstring).
+        ``docs/theory.md`` (Enskog) §5, §7; ``z11`` from the scalar trial function (module docstring).
     """
     import sympy
 

@@ -2,7 +2,7 @@ r"""The dense response (:mod:`granular_transport.enskog.response`) from the Soni
 
 At one resolution of :data:`granular_transport.ce.radial.RESOLUTIONS` the dilute A, B, C systems of
 :func:`granular_transport.ce.radial.transport_system` are solved again with the transfer sources of
-docs/enskog.md ("Any order: the response decomposition"), in the weak form of
+docs/theory.md (Enskog) ("Any order: the response decomposition"), in the weak form of
 :mod:`granular_transport.collision.radial_transfer`, per unit :math:`\phi\chi`:
 
 * A: :math:`S_A = \frac{n\sigma^d}{\phi}\int\!\!\int\Theta(\hat\sigma\cdot g)(\hat\sigma\cdot g)\,\phi(c_1)X_A(c_2)\,\hat\sigma\cdot\Delta(cs_p)
@@ -13,7 +13,7 @@ docs/enskog.md ("Any order: the response decomposition"), in the weak form of
 
 the collisional fluxes are the pair functionals :math:`t_q[A] = P_q(1+\alpha)\frac{n\sigma^d}{\phi}\int\!\!\int\Theta(\hat\sigma\cdot g)^2(\hat\sigma\cdot G)\phi(c_1)\hat\sigma\cdot A(c_2)`
 (:math:`P_q = -4(d-1)/(d^2(d+2))`), :math:`t_p[C] = -\frac{(1+\alpha)}{(d+2)(d-1)}\frac{n\sigma^d}{\phi}\int\!\!\int\Theta(\hat\sigma\cdot g)^2\phi(c_1)\hat\sigma\cdot C(c_2)\cdot\hat\sigma`,
-and the HCS-only integrals :math:`I_T, J_2, J_3` of docs/enskog.md §5 with the radial HCS.
+and the HCS-only integrals :math:`I_T, J_2, J_3` of docs/theory.md, Enskog §5 with the radial HCS.
 
 The scalar (div U) sector gives the kinetic part ``z11`` of :math:`\zeta_U`: with
 :math:`E = \phi\,e_1`, :math:`e_1 = u(x)\phi(c)` (u in the span of the trial factors),
@@ -42,7 +42,7 @@ KERNELS = Store(32)
 
 
 def _constants(dim):
-    """n sigma^d / phi and kappa_d = n sigma^{d-1} v0 / nu0 (docs/enskog.md §1), floats."""
+    """n sigma^d / phi and kappa_d = n sigma^{d-1} v0 / nu0 (docs/theory.md, Enskog §1), floats."""
     from math import gamma, pi, sqrt
 
     return 2 ** (dim - 1) * dim * gamma(dim / 2) / pi ** (dim / 2), (dim + 2) * gamma(dim / 2) / (4 * sqrt(2) * pi ** ((dim - 1) / 2))
@@ -65,7 +65,7 @@ def _kernels(alpha, dim, c, cmax, mt, lam):
 
 
 def J3_of(f, Wt, dphi):
-    """J_3 of docs/enskog.md §5 (cooling rate of the grad U part of the HCS) for the HCS f on the grid."""
+    """J_3 of docs/theory.md, Enskog §5 (cooling rate of the grad U part of the HCS) for the HCS f on the grid."""
     return f @ Wt["J3"] @ (2.0 * dphi)
 
 

@@ -3,7 +3,7 @@ r"""The dense (Enskog) coefficients at any packing fraction from a few functions
 At fixed alpha the kinetic Chapman-Enskog equations of the Enskog gas are the dilute ones (operator
 and cooling rate times chi, which divides out), with sources that are the dilute ones plus terms
 linear in phi*chi; the collisional fluxes are linear functionals of the solutions plus moments of
-the HCS (docs/enskog.md, "Any order: the response decomposition").  Every method therefore
+the HCS (docs/theory.md (Enskog), "Any order: the response decomposition").  Every method therefore
 provides the same *response*: the dilute fluxes and the fluxes of the solutions driven by the
 transfer sources, per unit phi*chi, as functions of alpha only (:data:`RESPONSE_NAMES`).
 :func:`combine` turns a response into p*, zeta0*, zeta_U, eta*, lambda*, kappa*, mu* (and their
@@ -27,7 +27,7 @@ With :math:`x = \phi\chi`, :math:`D = \partial\ln\chi/\partial\phi`:
 """
 import numpy as np
 
-#: The functions of alpha a method provides (all [-]; docs/enskog.md, "Any order").
+#: The functions of alpha a method provides (all [-]; docs/theory.md (Enskog), "Any order").
 RESPONSE_NAMES = ("zeta", "a2", "kappa0", "kappa1", "tq0", "tq1", "mu0", "mu_a", "mu_b", "mu_c",
                   "tB0", "tBa", "tBb", "tBc", "eta0", "eta1", "tp0", "tp1", "kc", "lc", "z10", "z11")
 
@@ -150,7 +150,7 @@ def combine(r, phi, chi, dlnchi_dphi, alpha, dim):
     dict
         :data:`DENSE_QUANTITIES` -> arrays: p* = p/(nT), zeta0* = zeta0/nu0, zeta_U (zeta = zeta0 +
         zeta_U div U), eta*, lambda* (bulk viscosity / eta0), kappa*, mu* = n mu/(T kappa0) and the
-        kinetic parts eta_k*, kappa_k*, mu_k* (units of docs/enskog.md §1).
+        kinetic parts eta_k*, kappa_k*, mu_k* (units of docs/theory.md, Enskog §1).
     """
     return sum_of_products(entries(r, alpha, dim), phi_factors(phi, chi, dlnchi_dphi), dim)
 

@@ -2,7 +2,7 @@ r"""The dense response (:mod:`granular_transport.enskog.response`) from the Soni
 
 The dense version of ``transport(alpha, dim, method="sonine", order=N, hcs_order=K, weight=w)``.  At
 fixed alpha the kinetic Enskog equations are the dilute ones (operator and cooling rate times chi),
-with sources that are the dilute ones plus terms linear in :math:`x = \phi\chi` (docs/enskog.md §4).
+with sources that are the dilute ones plus terms linear in :math:`x = \phi\chi` (docs/theory.md, Enskog §4).
 Here they are projected on the Sonine test functions of the dilute Galerkin code and solved with its
 matrices (:func:`granular_transport.ce.sonine.sonine_systems`: trial functions :math:`w\,c\,S_q^{(d/2)}`,
 q = 1..N, and :math:`w\,D\,S_q^{(d/2+1)}`, q = 0..N-1, tests the same polynomials without w,
@@ -28,10 +28,10 @@ The collisional fluxes are the pair functionals of the radial response with part
 particle 2 the trial function on the grid,
 :math:`t_q[A] = -\frac{4(d-1)}{d^2(d+2)}(1+\alpha)\frac{n\sigma^d}{\phi}\int\!\!\int\Theta(\hat\sigma\cdot g)^2(\hat\sigma\cdot G)\phi(c_1)\hat\sigma\cdot A(c_2)`,
 :math:`t_p[C] = -\frac{1+\alpha}{(d+2)(d-1)}\frac{n\sigma^d}{\phi}\int\!\!\int\Theta(\hat\sigma\cdot g)^2\phi(c_1)\hat\sigma\cdot C(c_2)\cdot\hat\sigma`;
-``kc``, ``lc``, ``z10`` are the HCS-only integrals :math:`I_T, J_2, J_3` of docs/enskog.md §5 with the
+``kc``, ``lc``, ``z10`` are the HCS-only integrals :math:`I_T, J_2, J_3` of docs/theory.md, Enskog §5 with the
 Sonine HCS.
 
-**Scalar (div U) sector** (``z11``, the kinetic part of :math:`\zeta_U`; docs/enskog.md §7 with N
+**Scalar (div U) sector** (``z11``, the kinetic part of :math:`\zeta_U`; docs/theory.md, Enskog §7 with N
 trial functions instead of one).  :math:`E = \sum_{k=2}^{N+1}e_k\,w\,\tilde S_k` with
 :math:`\tilde S_k = S_k^{(d/2-1)}` (Maxwellian weight; zero mass and energy by orthogonality) or
 :math:`\tilde S_k = S_k - \lambda_{k0} - \lambda_{k1}S_1` with :math:`\int\phi\tilde S_k = \int x\phi\tilde S_k = 0`
@@ -78,7 +78,7 @@ WEIGHTS = ("maxwellian", "hcs")
 
 @lru_cache(maxsize=None)
 def constants(dim):
-    r""":math:`n\sigma^d/\phi` and :math:`\kappa_d = n\sigma^{d-1}v_0/\nu_0` (docs/enskog.md §1) as floats."""
+    r""":math:`n\sigma^d/\phi` and :math:`\kappa_d = n\sigma^{d-1}v_0/\nu_0` (docs/theory.md, Enskog §1) as floats."""
     from granular_transport.enskog.first_sonine import packing_constants
 
     return tuple(float(v) for v in packing_constants(dim))
@@ -142,7 +142,7 @@ def gauss_rules(n, dim):
 
 
 def hcs_integrals(a_full, dim):
-    r"""The HCS-only pair integrals :math:`I_T, J_2, J_3` of docs/enskog.md §5 for the Sonine HCS, exactly.
+    r"""The HCS-only pair integrals :math:`I_T, J_2, J_3` of docs/theory.md, Enskog §5 for the Sonine HCS, exactly.
 
     With :math:`\hat\sigma = e_z`, :math:`z_{1,2} = G \pm g/2`, :math:`h = \phi/\phi_M = \sum_k a_kS_k`,
     :math:`X = -\tfrac12[dh + 2x(h' - h)]` (:math:`X_A/\phi_M`) and :math:`\partial_z\phi/\phi_M = 2z(h' - h)`,

@@ -4,7 +4,7 @@ The expressions are the exact ones of the symbolic engine
 (:func:`granular_transport.symbolic.closed_forms.closed_form`), functions of the restitution
 coefficient alpha in the reduced units of ``docs/theory.md``, and the dense-gas (Enskog) ones of
 :func:`granular_transport.symbolic.dense_forms.dense_closed_form`, functions of alpha, phi, chi and
-dlnchi_dphi in the units of ``docs/enskog.md`` §1.  C and Fortran use sympy's code printers (C99;
+dlnchi_dphi in the units of ``docs/theory.md`` (Enskog) §1.  C and Fortran use sympy's code printers (C99;
 Fortran 95 free form), which write exact rational constants as floating-point divisions
 (``7.0/16.0``); pi is written as its double value (``3.141592653589793``, ``3.141592653589793d0``),
 so the C needs no ``M_PI`` and the Fortran no declaration.  sympy is imported on call only.
@@ -107,7 +107,7 @@ def closed_form_text(quantity, method="first-sonine", dim=3, fmt="latex", assign
     comment : bool
         Start with a comment line holding the metadata.
     dense : bool
-        The moderately dense gas (Enskog; docs/enskog.md) instead of the dilute one.
+        The moderately dense gas (Enskog; docs/theory.md (Enskog)) instead of the dilute one.
 
     Returns
     -------
@@ -130,7 +130,7 @@ def closed_form_text(quantity, method="first-sonine", dim=3, fmt="latex", assign
             return dense_code(quantity, dim, fmt, comment=comment, name=assign)
         expr = dense_closed_form(quantity, method=method, dim=dim)
         what = (f"{DESCRIPTIONS[quantity]} in alpha, phi, chi and dlnchi_dphi = d ln chi/d phi; dense gas (Enskog), "
-                "reduced units of docs/enskog.md section 1")
+                "reduced units of docs/theory.md, Enskog section 1")
     else:
         from granular_transport.symbolic.closed_forms import closed_form
 

@@ -3,8 +3,8 @@ r"""The converged dense-gas (Enskog) coefficients as source code: Python, C, For
 For CFD codes (MFIX, OpenFOAM, ...) each dense coefficient of the default ``converged`` method is
 written as a function of ``(alpha, phi, chi, dlnchi_dphi)`` -- restitution coefficient, solid
 fraction, the code's own contact value chi(phi) and d ln chi/d phi -- in the reduced units of
-``docs/enskog.md`` §1.  The function evaluates the certified Chebyshev series of the response entries
-it needs (functions of alpha alone, ``docs/enskog.md`` §11: the dilute zeta*, kappa0 = kappa*,
+``docs/theory.md`` (Enskog) §1.  The function evaluates the certified Chebyshev series of the response entries
+it needs (functions of alpha alone, ``docs/theory.md`` (Enskog) §11: the dilute zeta*, kappa0 = kappa*,
 mu0 = mu*, eta0 = eta* from the converged series, the others from the dense series) by Clenshaw's
 recurrence -- the emitters of :mod:`granular_transport.io.series_code` -- and combines them
 (:func:`granular_transport.symbolic.dense_forms.combine_expression`, the formulas of
@@ -37,7 +37,7 @@ import re
 
 #: Output languages.
 FORMATS = ("latex", "sympy", "python", "c", "fortran")
-#: LaTeX symbols of the response entries and variables (docs/enskog.md §11).
+#: LaTeX symbols of the response entries and variables (docs/theory.md, Enskog §11).
 LATEX_NAMES = {
     "zeta": r"\zeta^*", "kappa0": r"\kappa_0", "kappa1": r"\kappa_1", "tq0": "t_{q0}", "tq1": "t_{q1}",
     "mu0": r"\mu_0", "mu_a": r"\mu_a", "mu_b": r"\mu_b", "mu_c": r"\mu_c", "tB0": "t_{B0}", "tBa": "t_{Ba}",
@@ -100,11 +100,11 @@ def header(quantities, dim, names=None):
     qs, dim, _ = _check(quantities, dim, "c", None)
     shape = "spheres, phi = pi n sigma^3/6" if dim == 3 else "disks, phi = pi n sigma^2/4"
     lines = [DESCRIPTIONS[q] + (f": {n}" if n else "") for q, n in zip(qs, names or [None] * len(qs))]
-    lines += [f"Dense granular gas (Enskog), d = {dim} ({shape}), reduced units of granular_transport docs/enskog.md "
+    lines += [f"Dense granular gas (Enskog), d = {dim} ({shape}), reduced units of granular_transport docs/theory.md (Enskog) "
               "section 1 (eta0, kappa0, nu0 of the dilute elastic gas at the same n, T).",
               "Arguments: alpha (restitution coefficient, 0 <= alpha <= 1), phi (solid fraction), chi (contact value "
               "chi(phi) of your code), dlnchi_dphi (d ln chi/d phi).",
-              "Method: the converged (radial) dense response (docs/enskog.md section 11), Chebyshev series in "
+              "Method: the converged (radial) dense response (docs/theory.md, Enskog section 11), Chebyshev series in "
               "2 alpha - 1 of these entries of alpha alone, combined exactly for any phi, chi, dlnchi_dphi:"]
     for e in _entries(qs, dim):
         s = entry_series(e, dim)
@@ -213,7 +213,7 @@ def _latex(qs, dim):
                 r"\end{equation}"]
     uses_d = any(sympy.Symbol("dlnchi_dphi") in e.free_symbols for e in exprs)
     out.append((r"with $D = \partial\ln\chi/\partial\phi$ and " if uses_d else "with ")
-               + r"the response entries (functions of $\alpha$ alone; granular\_transport docs/enskog.md, section 11):")
+               + r"the response entries (functions of $\alpha$ alone; granular\_transport docs/theory.md (Enskog), section 11):")
     out += [latex_series(LATEX_NAMES[e], *_series_args(e, dim)[1:]) for e in _entries(qs, dim)]
     return "\n".join(out)
 
@@ -224,7 +224,7 @@ def dense_code(quantities, dim=3, fmt="c", comment=True, name=None):
     Parameters
     ----------
     quantities : str or sequence of str
-        From ``p, zeta0, zeta_U, eta_k, eta, lambda, kappa_k, kappa, mu_k, mu`` (docs/enskog.md §1:
+        From ``p, zeta0, zeta_U, eta_k, eta, lambda, kappa_k, kappa, mu_k, mu`` (docs/theory.md, Enskog §1:
         p* = p/(nT), zeta0* = zeta0/nu0, zeta_U [-], eta* = eta/eta0, lambda* = lambda/eta0,
         kappa* = kappa/kappa0, mu* = n mu/(T kappa0)).  Several quantities share one copy of the
         entry series (and, in Fortran, one module).

@@ -7,7 +7,7 @@ alpha x phi and returns a :class:`granular_transport.io.table.Table` in one of t
 - ``"matrix"``: one quantity, one row per alpha and one column per phi value (``"phi=0.1"``, ...).
 
 Every export of the table (text, CSV, LaTeX, JSON, Markdown) carries the metadata: method, chi
-model, dimension, units (docs/enskog.md §1), version.
+model, dimension, units (docs/theory.md, Enskog §1), version.
 """
 import numpy as np
 
@@ -22,7 +22,7 @@ DEFAULT_COLUMNS = ("alpha", "phi", "chi", "p", "zeta0", "zeta_U", "eta", "lambda
 #: Quantities a matrix layout can show.
 MATRIX_QUANTITIES = tuple(c for c in COLUMNS if c not in ("alpha", "phi", "converged"))
 LAYOUTS = ("long", "matrix")
-UNITS = ("reduced (docs/enskog.md section 1; the units of the dilute elastic gas at the same n, T): "
+UNITS = ("reduced (docs/theory.md, Enskog section 1; the units of the dilute elastic gas at the same n, T): "
          "eta*=eta/eta0, lambda*=lambda/eta0 (bulk viscosity), kappa*=kappa/kappa0, mu*=n*mu/(T*kappa0), "
          "zeta0*=zeta0/nu0, p*=p/(nT), zeta = zeta0 + zeta_U div U; phi the packing fraction")
 

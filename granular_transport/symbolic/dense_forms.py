@@ -3,12 +3,12 @@ r"""Dense-gas (Enskog) coefficients as sympy expressions in alpha, phi, chi and 
 For a CFD code the variables are the restitution coefficient :math:`\alpha`, the solid (packing)
 fraction :math:`\phi` and the code's own contact value :math:`\chi(\phi)` with
 :math:`D = \partial\ln\chi/\partial\phi`, passed in as two more numbers; the symbols are
-``alpha, phi, chi, dlnchi_dphi``.  Units: those of ``docs/enskog.md`` §1 (the dilute elastic gas at
+``alpha, phi, chi, dlnchi_dphi``.  Units: those of ``docs/theory.md`` (Enskog) §1 (the dilute elastic gas at
 the same n and T): p* = p/(nT), zeta0* = zeta0/nu0, zeta_U (zeta = zeta0 + zeta_U div U) [-],
 eta* = eta/eta0, lambda* = lambda/eta0 (bulk viscosity), kappa* = kappa/kappa0,
 mu* = n mu/(T kappa0), and the kinetic parts eta_k*, kappa_k*, mu_k*.
 
-- :func:`combine_expression` -- the response decomposition of ``docs/enskog.md`` §11
+- :func:`combine_expression` -- the response decomposition of ``docs/theory.md`` (Enskog) §11
   (:func:`granular_transport.enskog.response.combine`) with the response entries, functions of
   alpha alone, left as symbols named like :data:`granular_transport.enskog.response.RESPONSE_NAMES`
   (:data:`ENTRIES`: all of them but a2, which enters only through the others):
@@ -30,7 +30,7 @@ mu* = n mu/(T kappa0), and the kinetic parts eta_k*, kappa_k*, mu_k*.
   :mod:`granular_transport.symbolic.dense_converged`), and :func:`entry_series` its coefficients and
   certificate for the code generators;
 - :func:`dense_closed_form` -- a dense coefficient of the ``first-sonine`` method (exact: the
-  closed forms of ``docs/enskog.md`` §6, :func:`granular_transport.enskog.first_sonine.enskog_closed_form`,
+  closed forms of ``docs/theory.md`` (Enskog) §6, :func:`granular_transport.enskog.first_sonine.enskog_closed_form`,
   with the dilute first-Sonine a2, nu_eta*, nu_kappa*, zeta* of
   :func:`granular_transport.symbolic.closed_forms.closed_form` inserted) or of the ``converged``
   method (:func:`combine_expression` with every entry replaced by its series).
@@ -49,7 +49,7 @@ VARIABLES = ("alpha", "phi", "chi", "dlnchi_dphi")
 #: :data:`granular_transport.enskog.response.RESPONSE_NAMES` but ``a2``), in that order.
 ENTRIES = ("zeta", "kappa0", "kappa1", "tq0", "tq1", "mu0", "mu_a", "mu_b", "mu_c", "tB0", "tBa", "tBb", "tBc",
            "eta0", "eta1", "tp0", "tp1", "kc", "lc", "z10", "z11")
-#: What each quantity is, in the units of docs/enskog.md §1.
+#: What each quantity is, in the units of docs/theory.md, Enskog §1.
 DESCRIPTIONS = {
     "p": "pressure p* = p/(n T)",
     "zeta0": "cooling rate zeta0* = zeta0/nu0",
@@ -71,12 +71,12 @@ def _check(quantity, dim):
 
 
 def combine_expression(quantity, dim=3):
-    r"""A dense coefficient in terms of the response entries (module docstring; docs/enskog.md §11).
+    r"""A dense coefficient in terms of the response entries (module docstring; docs/theory.md, Enskog §11).
 
     Parameters
     ----------
     quantity : {"p", "zeta0", "zeta_U", "eta_k", "eta", "lambda", "kappa_k", "kappa", "mu_k", "mu"}
-        Dense quantity (units of docs/enskog.md §1).
+        Dense quantity (units of docs/theory.md, Enskog §1).
     dim : {2, 3}
         Dimension.
 
@@ -187,7 +187,7 @@ def _first_sonine(quantity, dim):
               sympy.Symbol("nu_kappa_dil"): "nu_kappa", sympy.Symbol("zeta_dil"): "zeta"}
     expr = E[quantity].subs(dchi, chi * sympy.Symbol("dlnchi_dphi"))
     expr = expr.xreplace({s: closed_form(q, method="first-sonine", dim=dim) for s, q in dilute.items()})
-    # zeta_U and lambda* are phi chi and phi^2 chi times a function of alpha (docs/enskog.md sections 6, 7):
+    # zeta_U and lambda* are phi chi and phi^2 chi times a function of alpha (docs/theory.md (Enskog) sections 6, 7):
     # written as one factored rational function of alpha (which also cancels the sqrt(2 pi) pairs of zeta_U)
     power = {"zeta_U": phi * chi, "lambda": phi ** 2 * chi}.get(quantity)
     if power is not None:
@@ -201,9 +201,9 @@ def dense_closed_form(quantity, method="first-sonine", dim=3):
     Parameters
     ----------
     quantity : {"p", "zeta0", "zeta_U", "eta_k", "eta", "lambda", "kappa_k", "kappa", "mu_k", "mu"}
-        Dense quantity, reduced as in docs/enskog.md §1 (:data:`DESCRIPTIONS`).
+        Dense quantity, reduced as in docs/theory.md, Enskog §1 (:data:`DESCRIPTIONS`).
     method : {"first-sonine", "converged"}
-        ``first-sonine``: the exact closed form of docs/enskog.md §6 (rational in alpha, phi, chi and
+        ``first-sonine``: the exact closed form of docs/theory.md, Enskog §6 (rational in alpha, phi, chi and
         dlnchi_dphi, with pi in lambda* and kappa*), the dilute a2, nu_eta*, nu_kappa*, zeta* being
         the package's own first-Sonine closed forms; ``converged``: :func:`combine_expression` with
         each response entry replaced by its certified Chebyshev series (Float coefficients,
