@@ -65,23 +65,26 @@ def main(argv=None):
                 if key in res["old"]["results"]:
                     o = res["old"]["results"][key]
                     labels[(script, key)] = (o["label"], rec["label"])
-                    rounds.setdefault((script, key), []).append((o["median_s"], rec["median_s"]))
+                    rounds.setdefault((script, key), []).append((o["median_s"], rec["median_s"], o.get("min_s", o["median_s"]),
+                                                                 rec.get("min_s", rec["median_s"])))
         print(f"round {r + 1}/{args.repeat} done", file=sys.stderr)
     lines = [BEGIN, "", "## Against an earlier revision", "",
              f"`python benchmarks/compare_revisions.py --old <checkout of {commit(args.old)}> --repeat {args.repeat}` "
              f"at {commit(REPO)}: the same benchmark scripts of both revisions, alternating in one session; each "
              f"round gives a median per figure and a ratio new / old; the table shows the median over the "
-             f"{args.repeat} round(s) of the old and new medians and of the ratios, and the range of the ratios "
-             "(ratio below 1.1: not more than 10 % slower).", "",
-             "| script | figure | old label | new label | old [s] | new [s] | new / old (median) | range |",
-             "|---|---|---|---|---|---|---|---|"]
+             f"{args.repeat} round(s) of the old and new medians and of the ratios, the range of the ratios, and "
+             "the ratio of the best times (fastest run of all rounds, new / old: the figure least affected by "
+             "load from other processes; ratio below 1.1: not more than 10 % slower).", "",
+             "| script | figure | old label | new label | old [s] | new [s] | new / old (median) | range | best new / best old |",
+             "|---|---|---|---|---|---|---|---|---|"]
     for (script, key), pairs in rounds.items():
         lo, ln = labels[(script, key)]
-        ratios = sorted(n / o for o, n in pairs)
-        to = statistics.median(o for o, _ in pairs)
-        tn = statistics.median(n for _, n in pairs)
+        ratios = sorted(n / o for o, n, _, _ in pairs)
+        to = statistics.median(p[0] for p in pairs)
+        tn = statistics.median(p[1] for p in pairs)
+        best = min(p[3] for p in pairs) / min(p[2] for p in pairs)
         lines.append(f"| {script} | {key} | {lo} | {ln if ln != lo else '(same)'} | {to:.4g} | {tn:.4g} | "
-                     f"{statistics.median(ratios):.2f} | {ratios[0]:.2f}–{ratios[-1]:.2f} |")
+                     f"{statistics.median(ratios):.2f} | {ratios[0]:.2f}–{ratios[-1]:.2f} | {best:.2f} |")
     lines += ["", END]
     text = "\n".join(lines)
     print(text)
