@@ -97,3 +97,40 @@ def test_hcs_fuzz(alpha, dim, order, nonlinear, method, rtol):
 def test_tolerances_validated(name, value):
     with pytest.raises(ValueError, match=name):
         gt.transport(0.5, method="first-sonine", **{name: value})
+
+
+GOOD_PHI = st.floats(0.0, 0.6, allow_nan=False)
+PHI = st.one_of(GOOD_PHI, st.lists(GOOD_PHI, min_size=1, max_size=4).map(np.array),
+                st.sampled_from([-0.01, 0.9999, 1.0, math.nan, math.inf, "0.2", True, [], None]))
+CHI = st.sampled_from([None, "carnahan-starling", "henderson", "torquato", "lun-savage", "ma-ahmadi", "bogus", 2.5,
+                       -1.0, math.nan, lambda p: 1.0 + 2.5 * p, lambda p: -1.0])
+DENSE_METHOD = st.sampled_from([None, "first-sonine", "modified-sonine", "converged", "sonine", "radial"])
+
+
+@settings(max_examples=80, deadline=None, suppress_health_check=[HealthCheck.too_slow], derandomize=True)
+@given(alpha=ALPHA, phi=PHI, dim=DIM, chi=CHI, dln=st.sampled_from([None, 3.0, math.nan]), method=DENSE_METHOD)
+def test_dense_transport_fuzz(alpha, phi, dim, chi, dln, method):
+    # the dense gas: a well-formed result (finite values and non-negative finite errors where
+    # converged, shapes broadcast) or a ValueError naming the parameter; nothing else
+    if method in ("sonine", "radial"):  # cheap settings only (no long solves in a fuzz)
+        opts = {"order": 1, "hcs_order": 2} if method == "sonine" else {"level": 1}
+        alpha = 0.9 if not isinstance(alpha, (float, np.ndarray)) or np.size(alpha) != 1 else alpha
+    else:
+        opts = {}
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        warnings.simplefilter("ignore", NotConvergedWarning)
+        try:
+            r = gt.transport(alpha, dim=dim, phi=phi, chi=chi, dlnchi_dphi=dln, method=method, **opts)
+        except ValueError as exc:
+            msg = str(exc)
+            assert any(n in msg for n in ("alpha", "phi", "chi", "dim", "method", "dlnchi_dphi", "broadcast",
+                                          "level", "order")), msg
+            return
+    shape = np.broadcast_shapes(np.shape(alpha), np.shape(phi))
+    for q in ("p", "zeta0", "zeta_U", "eta", "lambda_", "kappa", "mu"):
+        v = np.asarray(getattr(r, q))
+        assert v.shape == shape, q
+        e = np.asarray(r.errors[q.rstrip("_")])
+        ok = np.asarray(r.converged)
+        assert np.all(np.isfinite(v[ok])) and np.all(e[ok] >= 0), q

@@ -159,6 +159,23 @@ def _parse_range(text, kind, convert, lo=None, hi=None, name=None):
     return start, step, count
 
 
+def _parse_numbers(text, name):
+    """A value (float), a comma list or ``start:stop:step`` with start and stop in [0, 1] (arrays).
+
+    Raises :class:`argparse.ArgumentTypeError` for a malformed range or list and ``ValueError`` for
+    a part that is not a number.
+    """
+    if ":" in text:
+        start, step, count = _parse_range(text, "number", float, 0, 1, name)
+        return np.round(start + step * np.arange(count), 12)
+    if "," in text:
+        items = [s.strip() for s in text.split(",")]
+        if any(not s for s in items):
+            raise argparse.ArgumentTypeError(f"{text!r} has an empty item")
+        return np.array([float(s) for s in items])
+    return float(text)
+
+
 def parse_alpha(text):
     """Parse ``--alpha``: a value, a comma list, or ``start:stop:step`` (stop included).
 
@@ -181,16 +198,7 @@ def parse_alpha(text):
 
     text = text.strip()
     try:
-        if ":" in text:
-            start, step, count = _parse_range(text, "number", float, 0, 1, "alpha")
-            values = np.round(start + step * np.arange(count), 12)
-        elif "," in text:
-            items = [s.strip() for s in text.split(",")]
-            if any(not s for s in items):
-                raise argparse.ArgumentTypeError(f"{text!r} has an empty item")
-            values = np.array([float(s) for s in items])
-        else:
-            values = float(text)
+        values = _parse_numbers(text, "alpha")
         arr = np.asarray(values, dtype=float)
         bad = arr[~((arr >= 0.0) & (arr <= 1.0))]
         if bad.size:
@@ -216,16 +224,7 @@ def parse_phi(text):
     """
     text = text.strip()
     try:
-        if ":" in text:
-            start, step, count = _parse_range(text, "number", float, 0, 1, "phi")
-            values = np.round(start + step * np.arange(count), 12)
-        elif "," in text:
-            items = [s.strip() for s in text.split(",")]
-            if any(not s for s in items):
-                raise argparse.ArgumentTypeError(f"{text!r} has an empty item")
-            values = np.array([float(s) for s in items])
-        else:
-            values = np.array([float(text)])
+        values = np.atleast_1d(np.asarray(_parse_numbers(text, "phi"), dtype=float))
     except ValueError:
         raise argparse.ArgumentTypeError(f"{text!r} is not a number; allowed: {PHI_HELP}") from None
     except argparse.ArgumentTypeError as exc:
