@@ -5,6 +5,10 @@ Usage::
     git worktree add /tmp/old <commit>
     python benchmarks/compare_revisions.py --old /tmp/old [--scripts bench_transport.py,bench_scale.py] [--repeat 5]
 
+With ``--clock cpu`` every figure is CPU time instead of wall time (``CPU_CLOCK``), on one thread
+(BLAS and the package's thread pool), which load from other processes and steal time of a virtual
+machine do not inflate.
+
 Each script of each checkout runs in its own fresh process with that checkout first on PYTHONPATH
 (the two runs alternate script by script, so that a change of load hits both; with ``--repeat R``
 the whole comparison is made R times, the order old/new swapped every other round). The figures
@@ -27,10 +31,25 @@ BEGIN = "<!-- BEGIN comparison with an earlier revision: benchmarks/compare_revi
 END = "<!-- END comparison with an earlier revision -->"
 
 
-def run(checkout, script, out):
+#: ``--clock cpu``: the scripts run with time.perf_counter replaced by the CPU time of the process and
+#: (time.process_time, all threads) plus that of its finished children (os.times), so that time the machine gives to other processes or to
+#: other virtual machines (steal) is not counted; the same replacement in both checkouts.
+CPU_CLOCK = ("import os, runpy, sys, time\n"
+             "_cpu = time.process_time\n"
+             "time.perf_counter = lambda: _cpu() + sum(os.times()[2:4])\n"
+             "sys.argv = sys.argv[1:]\n"
+             "runpy.run_path(sys.argv[0], run_name='__main__')\n")
+
+
+def run(checkout, script, out, clock="wall"):
     env = dict(os.environ, PYTHONPATH=checkout)
-    proc = subprocess.run([sys.executable, os.path.join(checkout, "benchmarks", script), "--json", out,
-                           "--no-profile"], capture_output=True, text=True, env=env, cwd=checkout)
+    if clock == "cpu":  # one thread everywhere: idle BLAS threads spin, and their CPU time is noise
+        env.update(OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1", MKL_NUM_THREADS="1",
+                   GRANULAR_TRANSPORT_THREADS="1")
+    path = os.path.join(checkout, "benchmarks", script)
+    head = [sys.executable, path] if clock == "wall" else [sys.executable, "-c", CPU_CLOCK, path]
+    proc = subprocess.run(head + ["--json", out, "--no-profile"], capture_output=True, text=True, env=env,
+                          cwd=checkout)
     if proc.returncode != 0:
         raise RuntimeError(f"{checkout}/{script} failed:\n{proc.stdout}\n{proc.stderr}")
     with open(out) as fh:
@@ -47,6 +66,8 @@ def main(argv=None):
     p.add_argument("--old", required=True, help="path of the older checkout")
     p.add_argument("--scripts", default="bench_transport.py,bench_scale.py,bench_engine.py")
     p.add_argument("--repeat", type=int, default=1, help="number of rounds (median of the per-round ratios)")
+    p.add_argument("--clock", choices=("wall", "cpu"), default="wall",
+                   help="wall time (default) or CPU time of the benchmark processes (CPU_CLOCK)")
     p.add_argument("--no-write", action="store_true")
     args = p.parse_args(argv)
     if args.repeat < 1:
@@ -59,7 +80,7 @@ def main(argv=None):
             order = [("old", args.old), ("new", REPO)]
             if r % 2:
                 order.reverse()
-            res = {name: run(path, script, os.path.join(tmp, f"{name}_{r}_{script}.json"))
+            res = {name: run(path, script, os.path.join(tmp, f"{name}_{r}_{script}.json"), args.clock)
                    for name, path in order}
             for key, rec in res["new"]["results"].items():
                 if key in res["old"]["results"]:
@@ -69,7 +90,8 @@ def main(argv=None):
                                                                  rec.get("min_s", rec["median_s"])))
         print(f"round {r + 1}/{args.repeat} done", file=sys.stderr)
     lines = [BEGIN, "", "## Against an earlier revision", "",
-             f"`python benchmarks/compare_revisions.py --old <checkout of {commit(args.old)}> --repeat {args.repeat}` "
+             f"`python benchmarks/compare_revisions.py --old <checkout of {commit(args.old)}> --repeat {args.repeat} "
+             f"--clock {args.clock}` "
              f"at {commit(REPO)}: the same benchmark scripts of both revisions, alternating in one session; each "
              f"round gives a median per figure and a ratio new / old; the table shows the median over the "
              f"{args.repeat} round(s) of the old and new medians and of the ratios, the range of the ratios, and "
@@ -79,10 +101,11 @@ def main(argv=None):
              "|---|---|---|---|---|---|---|---|---|"]
     for (script, key), pairs in rounds.items():
         lo, ln = labels[(script, key)]
-        ratios = sorted(n / o for o, n, _, _ in pairs)
+        ratios = sorted(n / o if o > 0 else float("nan") for o, n, _, _ in pairs)
         to = statistics.median(p[0] for p in pairs)
         tn = statistics.median(p[1] for p in pairs)
-        best = min(p[3] for p in pairs) / min(p[2] for p in pairs)
+        lo_old = min(p[2] for p in pairs)
+        best = min(p[3] for p in pairs) / lo_old if lo_old > 0 else float("nan")
         lines.append(f"| {script} | {key} | {lo} | {ln if ln != lo else '(same)'} | {to:.4g} | {tn:.4g} | "
                      f"{statistics.median(ratios):.2f} | {ratios[0]:.2f}–{ratios[-1]:.2f} | {best:.2f} |")
     lines += ["", END]

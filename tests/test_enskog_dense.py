@@ -289,6 +289,7 @@ def test_dense_accuracy_block_is_current():
 
 # --- tables and the command line ---------------------------------------------------------------
 
+@pytest.mark.filterwarnings("ignore::granular_transport.results.NotConvergedWarning")  # first Sonine at rtol 1e-2
 def test_dense_table_layouts_and_formats():
     import json
 
