@@ -33,8 +33,7 @@ import numpy as np
 
 from granular_transport.ce.radial import RESOLUTIONS, LAMBDA, comparison_specs, transport_system
 from granular_transport.collision.radial_quadrature import Store, radial_rule
-from granular_transport.collision.radial_transfer import pair_weights, transfer_kernels_tests
-from granular_transport.collision.radial_kernels import weighted_tests
+from granular_transport.collision.radial_transfer import pair_weights, transfer_kernels
 from granular_transport.enskog.response import RESPONSE_NAMES
 
 #: Transfer kernels by (alpha, dim, N, cmax, M_t, lam).
@@ -52,14 +51,7 @@ def _kernels(alpha, dim, c, cmax, mt, lam):
     key = (float(alpha), int(dim), len(c), float(cmax), int(mt), float(lam))
     K = KERNELS.get(key)
     if K is None:
-        X = cmax * cmax
-
-        def tests(x):
-            return np.moveaxis(weighted_tests(x, mt, X, lam), -1, 0)
-
-        K = transfer_kernels_tests(c, alpha, dim, {"vector": tests, "tensor": tests, "scalar": tests,
-                                                   "collision": tests}, None)
-        K = np.stack([K["vector"], K["tensor"], K["scalar"], K["collision"]])
+        K = transfer_kernels(c, alpha, dim, mt, cmax * cmax, lam)
         KERNELS.put(key, K)
     return K
 

@@ -16,7 +16,8 @@ from functools import lru_cache
 import numpy as np
 
 DATA_FILE = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "data", "dense_converged.json")
-REGENERATE = "python scripts/make_dense_converged.py solve --dim 2 && ... --dim 3 && python scripts/make_dense_converged.py fit"
+REGENERATE = ("python scripts/make_dense_converged.py solve --dim 2 && python scripts/make_dense_converged.py solve "
+              "--dim 3 && python scripts/make_dense_converged.py fit")
 FORMAT = 1
 #: Response entries taken from the dilute converged series: response name -> dilute quantity.
 DILUTE = {"zeta": "zeta", "a2": "a2", "kappa0": "kappa", "mu0": "mu", "eta0": "eta"}
