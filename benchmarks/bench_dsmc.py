@@ -10,7 +10,11 @@ Measures
    the machine. The numba compilation is done (and cached) before timing;
 2. the wall time to obtain a2 at alpha = 0.5 (d = 3) with a standard error of 0.001 or less
    (target: under a minute), counting a short pilot run that sizes the main run;
-3. with ``--green-kubo``: Green-Kubo points (``dsmc.transport`` against ``transport`` with methods
+3. collisions per CPU second of :func:`granular_transport.dsmc.transport` (the Green-Kubo runs, numba,
+   one thread) at the settings of the validation grid (N = 1000, basis K = 3, dt = 0.2) for
+   alpha = 1, 0.5, 0.1 and d = 3, 2 (target >= 1e7 on one core), and the same with the default
+   settings (N = 2000, K = 2);
+4. with ``--green-kubo``: Green-Kubo points (``dsmc.transport`` against ``transport`` with methods
    radial, first-sonine, modified-sonine), one JSON line per point; the validation of
    docs/validation.md ("Transport coefficients by Green-Kubo DSMC") is run and rendered by
    scripts/make_validation_transport.py with the same row format.
@@ -66,6 +70,39 @@ def collisions_per_second(repeat):
                              repeats=repeat))
             print(f"{backend:5s} workers={workers or os.cpu_count()} d={dim} N={particles:6d} R={replicas}: "
                   f"{wall:.3g} collisions/s (median wall), {cpu:.3g} per CPU second", flush=True)
+    return rows
+
+
+GK_RATE_POINTS = ((3, 1.0), (3, 0.5), (3, 0.1), (2, 1.0), (2, 0.5), (2, 0.1))
+
+
+def green_kubo_rates(repeat, collisions=3000):
+    """Rows {dim, alpha, particles, basis, collisions_per_cpu_second (median), best, ...} of dsmc.transport.
+
+    One thread, two replicas, CPU time of the collision loop (``metadata["cpu_time"]``: the analysis
+    of the correlations is not counted); burn-in counted.
+    """
+    import warnings
+    dsmc.transport(0.5, 3, particles=200, collisions=50, replicas=2, seed=0, workers=1)   # compile / load cache
+    rows = []
+    configs = [dict(particles=1000, basis=3, label="validation settings")] + \
+              [dict(particles=2000, basis=2, label="defaults")]
+    for cfg in configs:
+        for d, alpha in GK_RATE_POINTS if cfg["label"] == "validation settings" else ((3, 0.5), (2, 0.5)):
+            rates = []
+            for k in range(repeat):
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore")
+                    r = dsmc.transport(alpha, d, particles=cfg["particles"], collisions=collisions, replicas=2,
+                                       seed=k, basis=cfg["basis"], dt=0.2, workers=1)
+                rates.append(r.metadata["collisions_per_cpu_second"])
+            row = dict(dim=d, alpha=alpha, particles=cfg["particles"], basis=cfg["basis"], dt=0.2,
+                       settings=cfg["label"], collisions_per_cpu_second=float(np.median(rates)),
+                       best=float(max(rates)), repeats=repeat)
+            rows.append(row)
+            print(f"green-kubo d={d} alpha={alpha} N={cfg['particles']} K={cfg['basis']}: "
+                  f"{row['collisions_per_cpu_second']:.3g} collisions per CPU second (median), best {row['best']:.3g}",
+                  flush=True)
     return rows
 
 
@@ -221,12 +258,14 @@ def main(argv=None):
     print("machine:", info, flush=True)
     rows = collisions_per_second(args.repeat)
     t = time_to_a2()
+    gk = green_kubo_rates(args.repeat) if dsmc.numba_available() else []
     if args.json:
         with open(args.json, "w") as fh:
-            json.dump(dict(info=info, throughput=rows, time_to_a2=t), fh, indent=2)
+            json.dump(dict(info=info, throughput=rows, time_to_a2=t, green_kubo=gk), fh, indent=2)
     ok = (min(r["collisions_per_second"] for r in rows[:3]) >= 1e6 and t["wall_time"] < 60 and t["a2_err"] <= 0.001
           and all(r["collisions_per_cpu_second"] >= 1e7 for r in rows
-                  if r["backend"] == "numba" and r["workers"] == 1 and r["particles"] == 10000 and r["dim"] == 3))
+                  if r["backend"] == "numba" and r["workers"] == 1 and r["particles"] == 10000)
+          and all(r["collisions_per_cpu_second"] >= 1e7 for r in gk))
     print("targets met" if ok else "targets NOT met", flush=True)
     return 0 if ok else 1
 

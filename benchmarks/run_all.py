@@ -412,15 +412,44 @@ fresh subprocess: `tracemalloc` peak (numpy reports its buffers to tracemalloc) 
 def _dsmc_section(data):
     if data is None:
         return "## DSMC\n\nNot run (`--no-dsmc`); see `benchmarks/bench_dsmc.py`.\n"
-    lines = ["## DSMC\n", "`benchmarks/bench_dsmc.py` (unchanged), run by this script: collisions per second of "
-             "`dsmc.hcs` (best of its repeats, target ≥ 10⁶/s) and the wall time to a2 at α = 0.5, d = 3 with a "
-             "standard error ≤ 0.001 (target < 1 min).\n",
+    lines = ["## DSMC\n", "`benchmarks/bench_dsmc.py`, run by this script. Collisions per second of `dsmc.hcs` "
+             "(α = 0.5, medians of its repeats, burn-in and sampling included) with the numpy rounds (target "
+             "≥ 10⁶/s wall) and the compiled loop (numba) on one thread (target ≥ 10⁷ per CPU second) and on "
+             "all cores, all in the same run; the numpy rate is the baseline of the ratio. Then the Green–Kubo "
+             "runs of `dsmc.transport` on one thread (target ≥ 10⁷ collisions per CPU second), and the wall "
+             "time to a2 at α = 0.5, d = 3 with a standard error ≤ 0.001 (target < 1 min).\n",
              f"Load average before / after: {data.get('loadavg_before')} / {data.get('loadavg_after')}.\n",
-             "| d | particles | replicas | collisions/s | target | status |", "|---|---|---|---|---|---|"]
-    for r in data.get("throughput", []):
-        ok = "met" if r["collisions_per_second"] >= 1e6 else "**missed**"
-        lines.append(f"| {r['dim']} | {r['particles']} | {r['replicas']} | {r['collisions_per_second']:.3g} | "
-                     f"≥ 1e6 | {ok if r['particles'] >= 10000 else ok + ' (small N, not in the target)'} |")
+             "| backend | threads | d | particles | replicas | collisions/s (wall) | per CPU second | "
+             "ratio to numpy | target | status |", "|---|---|---|---|---|---|---|---|---|---|"]
+    rows = data.get("throughput", [])
+    base = {(r["dim"], r["particles"]): r["collisions_per_second"] for r in rows if r.get("backend") == "numpy"}
+    for r in rows:
+        backend = r.get("backend", "numpy")
+        one = backend == "numba" and r.get("workers") == 1
+        if backend == "numpy":
+            target, ok = "≥ 1e6 (wall)", r["collisions_per_second"] >= 1e6
+        elif one:
+            target, ok = "≥ 1e7 (per CPU s)", r["collisions_per_cpu_second"] >= 1e7
+        else:
+            target, ok = "–", None
+        status = "–" if ok is None else ("met" if ok else "**missed**")
+        if ok is not None and r["particles"] < 10000:
+            status += " (small N, not in the target)"
+        b = base.get((r["dim"], r["particles"]))
+        ratio = f"{r['collisions_per_second'] / b:.3g}" if (b and backend != "numpy") else "–"
+        lines.append(f"| {backend} | {r.get('workers', 1)} | {r['dim']} | {r['particles']} | {r['replicas']} | "
+                     f"{r['collisions_per_second']:.3g} | {r.get('collisions_per_cpu_second', float('nan')):.3g} | "
+                     f"{ratio} | {target} | {status} |")
+    gk = data.get("green_kubo") or []
+    if gk:
+        lines += ["", "Green–Kubo runs (`dsmc.transport`, one thread, 2 replicas, 3000 collisions per particle, "
+                  "dt = 0.2/ν0; the CPU time of the collision loop, the analysis not counted):", "",
+                  "| settings | d | α | particles | basis K | per CPU second (median) | best | target | status |",
+                  "|---|---|---|---|---|---|---|---|---|"]
+        for r in gk:
+            ok = "met" if r["collisions_per_cpu_second"] >= 1e7 else "**missed**"
+            lines.append(f"| {r['settings']} | {r['dim']} | {r['alpha']} | {r['particles']} | {r['basis']} | "
+                         f"{r['collisions_per_cpu_second']:.3g} | {r['best']:.3g} | ≥ 1e7 | {ok} |")
     t = data.get("time_to_a2")
     if t:
         ok = "met" if (t["wall_time"] < 60 and t["a2_err"] <= 0.001) else "**missed**"
@@ -508,6 +537,33 @@ def run_script(name, quick, profile, extra=()):
         return data
 
 
+def run_dsmc():
+    """Figures of ``bench_dsmc.py`` (its --json), with the load average before and after; None if it failed."""
+    with tempfile.TemporaryDirectory() as tmp:
+        path = os.path.join(tmp, "dsmc.json")
+        before = loadavg()
+        print("== bench_dsmc.py", flush=True)
+        subprocess.run([sys.executable, os.path.join(HERE, "bench_dsmc.py"), "--json", path], env=repo_env(),
+                       cwd=REPO)
+        if not os.path.exists(path):
+            return None
+        with open(path) as fh:
+            dsmc = json.load(fh)
+        dsmc["loadavg_before"], dsmc["loadavg_after"] = before, loadavg()
+        return dsmc
+
+
+def replace_dsmc_section(path, section):
+    """Put ``section`` in place of the page's "## DSMC" section (up to the comparison block or the end)."""
+    with open(path, encoding="utf-8") as fh:
+        old = fh.read()
+    start = old.index("## DSMC\n")
+    end = old.find("<!-- BEGIN comparison with an earlier revision", start)
+    end = len(old) if end < 0 else end
+    with open(path, "w", encoding="utf-8") as fh:
+        fh.write(old[:start] + section.rstrip("\n") + "\n\n" + old[end:])
+
+
 def write_page(path, page):
     """Write the page, keeping the block that ``benchmarks/compare_revisions.py`` writes into it."""
     begin, end = "<!-- BEGIN comparison with an earlier revision", "<!-- END comparison with an earlier revision -->"
@@ -532,6 +588,8 @@ def main(argv=None):
     p.add_argument("--reuse", default=None, metavar="JSON",
                    help="with --only: take the other sections (and DSMC, unless it is run) from this earlier --json")
     p.add_argument("--only", default=None, help="comma-separated subset of the scripts (e.g. bench_startup.py)")
+    p.add_argument("--dsmc-only", action="store_true",
+                   help="run only bench_dsmc.py and replace only the DSMC section of the existing page")
     args = p.parse_args(argv)
     output = args.output or (None if args.quick else os.path.join(REPO, "docs", "performance.md"))
     if args.render:
@@ -542,6 +600,11 @@ def main(argv=None):
         write_page(output, page)
         print(f"wrote {output}", flush=True)
         return 0
+    if args.dsmc_only:
+        dsmc = run_dsmc()
+        replace_dsmc_section(output, _dsmc_section(dsmc))
+        print(f"wrote the DSMC section of {output}", flush=True)
+        return 0 if dsmc is not None else 1
     machine = machine_info()
     print("machine:", machine, flush=True)
     scripts = [s for s in SCRIPTS if not args.only or s in args.only.split(",")]
@@ -553,16 +616,7 @@ def main(argv=None):
         all_data = {s: all_data[s] if s in all_data else saved["benchmarks"].get(s) for s in SCRIPTS}
     dsmc = saved.get("dsmc") if (saved and args.no_dsmc) else None
     if not args.no_dsmc:
-        with tempfile.TemporaryDirectory() as tmp:
-            path = os.path.join(tmp, "dsmc.json")
-            before = loadavg()
-            print("== bench_dsmc.py", flush=True)
-            subprocess.run([sys.executable, os.path.join(HERE, "bench_dsmc.py"), "--json", path], env=repo_env(),
-                           cwd=REPO)
-            if os.path.exists(path):
-                with open(path) as fh:
-                    dsmc = json.load(fh)
-                dsmc["loadavg_before"], dsmc["loadavg_after"] = before, loadavg()
+        dsmc = run_dsmc()
     command = "python benchmarks/run_all.py" + (" --quick" if args.quick else "")
     if saved:
         machine = dict(saved["machine"], loadavg=saved["machine"]["loadavg"])

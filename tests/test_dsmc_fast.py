@@ -200,3 +200,54 @@ def test_green_kubo_flags_a_run_too_short():
     again = dsmc.GreenKuboResult.from_accumulators(ok.accumulators, 1.0, 3, 500)
     assert (again.eta, again.eta_err, again.kappa, again.mu_err) == (ok.eta, ok.eta_err, ok.kappa, ok.mu_err)
     assert ok.reanalyse(basis=2).eta == ok.basis_check[2]["eta"]
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_green_kubo_totals_are_the_basis_sums(dim):
+    """The kernel's totals of all particles equal the basis sums computed here with numpy.
+
+    Columns: tensor D(c) c^{2m} (m = 0..K-1; components xx, yy, [zz], xy, [xz, yz]), then vector
+    c c^{2m} (m = 1..K), as documented in kernels.py; D(c) = cc - c^2 I/d.  Catches a wrong power,
+    component, sign or column order in the batched fold that keeps them up to date.
+    """
+    pytest.importorskip("numba")
+    from granular_transport.dsmc import kernels
+    K, n = 3, 257
+    v = np.random.default_rng(dim).standard_normal((n, dim))
+    tot = np.zeros(K * (3 if dim == 2 else 6) + K * dim)
+    kernels._recompute(v, K, tot, np.zeros((3, n)))
+    x = (v ** 2).sum(axis=1)
+    D = v[:, :, None] * v[:, None, :] - np.eye(dim)[None] * x[:, None, None] / dim
+    comps = [(0, 0), (1, 1), (0, 1)] if dim == 2 else [(0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2)]
+    want = [(D[:, a, b] * x ** m).sum() for m in range(K) for a, b in comps]
+    want += [(v[:, a] * x ** m).sum() for m in range(1, K + 1) for a in range(dim)]
+    assert np.allclose(tot, want, rtol=1e-12, atol=1e-9)
+
+
+@pytest.mark.parametrize("alpha,dim", [(0.5, 3), (0.0, 3), (0.0, 2)])
+def test_green_kubo_totals_stay_exact_over_cooling_cycles(alpha, dim):
+    """The totals kept up to date collision by collision equal a recomputation at the end of the run.
+
+    ``metadata["totals_deviation"]`` is the kernel's own end-of-run check (largest deviation relative
+    to 1 + the column).  Over 1600/nu0 of cooling and renormalisation cycles it stays at rounding
+    level; rescaling the totals instead of recomputing them at a renormalisation (which also rescales
+    the rounding errors of the hotter past) drives it above 1e-4 within 30/nu0 at alpha = 0.5.
+    """
+    pytest.importorskip("numba")
+    r = dsmc.transport(alpha, dim, particles=300, collisions=2000, replicas=2, seed=8, workers=1)
+    assert r.metadata["totals_deviation"] < 1e-10, r.metadata["totals_deviation"]
+
+
+def test_green_kubo_progress_reports_batches_without_changing_the_numbers():
+    """With a progress callback the replicas run in batches (one per thread): the fractions rise to 1
+    in one step per batch, and the numbers are those of the single call."""
+    pytest.importorskip("numba")
+    kw = dict(alpha=0.7, dim=2, particles=200, collisions=300, replicas=5, seed=12, workers=2)
+    seen = []
+    import warnings
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", gt.NotConvergedWarning)   # a short run: only the mechanics matter here
+        a = dsmc.transport(progress=seen.append, **kw)
+        b = dsmc.transport(**kw)
+    assert seen == [0.0, 0.4, 0.8, 1.0]
+    assert (a.eta, a.kappa, a.mu, a.zeta) == (b.eta, b.kappa, b.mu, b.zeta)

@@ -39,12 +39,15 @@ def test_sonine_elastic_conserved_modes_are_zero(dim):
 # ------------------------------------------------------------------ alpha = 1: two discretisations
 @pytest.mark.slow
 @pytest.mark.parametrize("dim, sector, tol", [(3, "scalar", 3e-6), (3, "vector", 3e-6),
-                                              (2, "scalar", 3e-6), (2, "vector", 3e-6)])
+                                              (2, "scalar", 5e-6), (2, "vector", 3e-6)])
 def test_elastic_discrete_eigenvalue_radial_vs_sonine(dim, sector, tol):
     """Source: two independent discretisations of the elastic hard-sphere/disk operator, the radial
     Petrov-Galerkin (speed quadrature, level 3) and the Maxwellian Sonine Galerkin at N = 24 (exact-degree
     collision moments).  The slowest kinetic eigenvalue (3D: 0.593287 scalar, 0.614329 vector; 2D: 0.435626,
-    0.453263) agrees to < 3e-6 (measured 1e-6 or better; the Sonine N = 20 -> 24 change is <= 3e-6)."""
+    0.453263) agrees to < 3e-6, except in the 2D scalar sector, where the Sonine sequence converges most
+    slowly: N = 20, 22, 24 give 0.4356345, 0.4356301, 0.4356279 (numpy 2.4.6, scipy 1.17.1), still 2e-6
+    per step, and radial levels 3 and 4 give 0.4356243 and 0.4356258; the two truncation errors add up
+    to the measured 3.6e-6, hence its bar of 5e-6."""
     r = spectrum(1.0, dim, sector, level=3)
     s = spectrum(1.0, dim, sector, method="sonine", order=24)
     assert r.discrete[0] < r.nu0 and s.discrete[0] < s.nu0

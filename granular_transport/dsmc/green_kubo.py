@@ -348,7 +348,7 @@ def _coefficients(S, d, N, K, dt, windows=None, fits=None, window_factor=4.0):
 
 
 def transport(alpha, dim=3, particles=2000, collisions=10000.0, replicas=8, seed=None, *, basis=2,
-              dt=0.1, max_lag=None, window=None, burn_in=20.0, workers=None, progress=None):
+              dt=0.2, max_lag=None, window=None, burn_in=20.0, workers=None, progress=None):
     r"""eta*, kappa*, mu* of the dilute granular gas by Green-Kubo in the DSMC homogeneous cooling state.
 
     Parameters
@@ -373,7 +373,9 @@ def transport(alpha, dim=3, particles=2000, collisions=10000.0, replicas=8, seed
         Size K of the basis of time-origin variables (1 to 4; default 2). K = 1 is the plain
         total-flux correlation normalised to the exact equal-time value.
     dt : float, keyword-only
-        Sampling interval of the fluxes [1/nu0], 0.01 to 1 (default 0.1; Simpson rule).
+        Sampling interval of the fluxes [1/nu0], 0.01 to 1 (default 0.2; Simpson rule: the analysis of
+        the exact, noise-free eta* integrand sampled at 0.2 recovers its integral to 5e-4,
+        ``tests/test_green_kubo_formula.py``).
     max_lag : float or None, keyword-only
         Longest lag [1/nu0]; default 12 / (first-Sonine decay rate), at most 400.
     window : float or None, keyword-only
@@ -387,7 +389,8 @@ def transport(alpha, dim=3, particles=2000, collisions=10000.0, replicas=8, seed
     workers : int or None, keyword-only
         Threads over the replicas (None: all cores); results do not depend on it.
     progress : callable or None, keyword-only
-        Called as ``progress(fraction)`` during the run.
+        Called as ``progress(fraction)`` at the start and after each batch of replicas (one replica
+        per thread); the results do not depend on it.
 
     Returns
     -------
@@ -457,15 +460,21 @@ def transport(alpha, dim=3, particles=2000, collisions=10000.0, replicas=8, seed
     mtens = np.zeros((R, K, K))
     mvec = np.zeros((R, K, K))
     scal = np.zeros((R, 2 * K + 1))
-    info = np.zeros((R, 5))
+    info = np.zeros((R, 6))
     old = set_workers(workers)
     try:
+        # with a progress callback the replicas run in batches of one per thread (independent
+        # streams: the same numbers as one call), and progress is reported after each batch
+        import numba
+        batch = R if progress is None else max(1, numba.get_num_threads())
         if progress is not None:
             progress(0.0)
-        gk_replicas(v, st, alpha, K, burn_tau, run_tau, dt, 1.0, cnt, ctens, cvec, mtens, mvec,
-                            scal, info)
-        if progress is not None:
-            progress(1.0)
+        for b in range(0, R, batch):
+            e = min(R, b + batch)
+            gk_replicas(v[b:e], st[b:e], alpha, K, burn_tau, run_tau, dt, 1.0, cnt[b:e], ctens[b:e], cvec[b:e],
+                        mtens[b:e], mvec[b:e], scal[b:e], info[b:e])
+            if progress is not None:
+                progress(e / R)
     finally:
         set_workers(old)
     wall = time.perf_counter() - t0
@@ -476,6 +485,8 @@ def transport(alpha, dim=3, particles=2000, collisions=10000.0, replicas=8, seed
                 "burn_in": burn_in, "run_tau": run_tau, "wall_time": wall, "cpu_time": cpu,
                 "workers": workers, "total_collisions": float(info[:, 1].sum()),
                 "collisions_per_second": float(info[:, 1].sum() * (1 + burn_tau / run_tau)) / wall,
+                "collisions_per_cpu_second": float(info[:, 1].sum() * (1 + burn_tau / run_tau)) / cpu,
+                "totals_deviation": float(info[:, 5].max()),
                 "samples_per_replica": float(info[0, 0]), "first_sonine_rates": rates,
                 "error_bars": "jackknife over independent replicas", "version": __version__,
                 "units": "eta* = eta/eta0, kappa* = kappa/kappa0, mu* = n mu/(T kappa0); lags in 1/nu0"}
