@@ -65,10 +65,11 @@ def collisions_per_second(repeat):
             runs = [_rate(backend, workers, dim, particles, replicas, seed=k, collisions=coll) for k in range(repeat)]
             wall = float(np.median([x[0] for x in runs]))
             cpu = float(np.median([x[1] for x in runs]))
-            rows.append(dict(backend=backend, workers=workers or os.cpu_count(), dim=dim, particles=particles,
+            threads = 1 if backend == "numpy" else (workers or os.cpu_count())   # the numpy rounds use one thread
+            rows.append(dict(backend=backend, workers=threads, dim=dim, particles=particles,
                              replicas=replicas, collisions_per_second=wall, collisions_per_cpu_second=cpu,
                              repeats=repeat))
-            print(f"{backend:5s} workers={workers or os.cpu_count()} d={dim} N={particles:6d} R={replicas}: "
+            print(f"{backend:5s} threads={threads} d={dim} N={particles:6d} R={replicas}: "
                   f"{wall:.3g} collisions/s (median wall), {cpu:.3g} per CPU second", flush=True)
     return rows
 

@@ -17,8 +17,8 @@ Writes (generated, do not edit by hand)::
 
 Usage::
 
-    python scripts/make_validation_transport.py --run [--workers 1]           # grid, about 25 min of one core
-    python scripts/make_validation_transport.py --run-finite-n [--workers 1]  # N series, about 8 min
+    python scripts/make_validation_transport.py --run [--workers 1]           # grid, about an hour of one core
+    python scripts/make_validation_transport.py --run-finite-n [--workers 1]  # N series, about 4 min of one core
     python scripts/make_validation_transport.py                               # render from the JSON files
 
 ``--run`` (and ``--run-finite-n``, ``--run-extra``) add only the points missing from their JSON file.
@@ -46,8 +46,17 @@ from granular_transport import dsmc  # noqa: E402
 
 ALPHAS = (1.0, 0.9, 0.8, 0.7, 0.6, 0.5, 0.4, 0.3, 0.2, 0.1, 0.0)
 GRID = [(3, a) for a in ALPHAS] + [(2, a) for a in ALPHAS]
-#: settings of every grid point (the draft's): 2.4e8 collisions per point
+#: settings of every grid point: at least 30000 collisions per particle (2.4e8 collisions per point)
 SETTINGS = dict(particles=1000, replicas=16, collisions=30000, basis=3, dt=0.2, seed=2024)
+#: collisions per particle where 30000 does not meet the error-bar targets: sized from a first run of the
+#: grid at 30000 (relative errors e_kappa, e_mu) as 30000 * max((e_kappa/1%)^2, (e_mu/3%)^2) * 1.5, rounded up
+#: to 10^4 (the error falls as run^(-1/2); the factor 1.5 covers the ~18 % scatter of a jackknife error bar);
+#: d = 2, alpha = 0.8, 0.2, 0.1, 0 came out at 1.01-1.13 % (kappa*) or 3.15 % (mu*) with that sizing and were
+#: run again, longer, sized the same way from those errors with the target 0.85 % (2.6 % for mu*)
+COLLISIONS = {(3, 0.8): 40000, (3, 0.6): 40000, (3, 0.5): 90000, (3, 0.4): 120000, (3, 0.3): 150000,
+              (3, 0.2): 110000, (3, 0.1): 240000, (3, 0.0): 620000,
+              (2, 0.8): 70000, (2, 0.7): 40000, (2, 0.6): 130000, (2, 0.5): 130000, (2, 0.4): 300000,
+              (2, 0.3): 220000, (2, 0.2): 470000, (2, 0.1): 530000, (2, 0.0): 670000}
 #: finite-N series of eta* at alpha = 0.5, d = 3: equal collisions per replica, N x collisions = 3e7
 FINITE_N = dict(alpha=0.5, dim=3, particles=(250, 1000, 4000, 16000), particle_collisions=3.0e7, replicas=32,
                 basis=3, dt=0.2, seed=77)
@@ -128,8 +137,8 @@ def run_grid(path, workers, points=None):
     for k, (d, a) in enumerate(GRID):
         if (d, a) in done or (points and (d, a) not in points):
             continue
-        append(path, run_point(d, a, s["particles"], s["collisions"], s["replicas"], s["basis"], s["dt"],
-                               s["seed"] + k, workers))
+        append(path, run_point(d, a, s["particles"], COLLISIONS.get((d, a), s["collisions"]), s["replicas"],
+                               s["basis"], s["dt"], s["seed"] + k, workers))
 
 
 def run_finite_n(path, workers):
@@ -245,8 +254,9 @@ def render(rows, nrows, xrows=()):
     L = []
     w = L.append
     s = SETTINGS
-    total = s["particles"] * s["replicas"] * s["collisions"] / 2
+    total = s["particles"] * s["replicas"] * sum(r["requested_collisions"] for r in rows) / 2
     cpu = sum(r.get("cpu_time") or 0 for r in rows)
+    longer = [r for r in rows if r["requested_collisions"] != s["collisions"]]
     w(BEGIN)
     w("")
     w("## Transport coefficients by Green–Kubo DSMC")
@@ -258,8 +268,12 @@ def render(rows, nrows, xrows=()):
       "check of `granular_transport.transport`.")
     w("")
     w(f"**Run.** N = {s['particles']} particles × {s['replicas']} independent replicas per point, 20 collisions "
-      f"per particle of burn-in, then {s['collisions']} collisions per particle per replica ({total / 1e8:.1f}·10⁸ "
-      f"collisions per point; {cpu / 60:.0f} CPU minutes for the {len(rows)} points on one thread); fluxes sampled "
+      f"per particle of burn-in, then {s['collisions']} collisions per particle per replica, more where that "
+      f"would not meet the targets ("
+      + ", ".join(f"d = {int(r['dim'])} α = {r['alpha']}: {r['requested_collisions']:.0f}" for r in longer)
+      + "; sized from a first run of the grid at 30000 as 30000 × max((ε_κ/1 %)², (ε_μ/3 %)²) × 1.5); "
+      f"{total / 1e10:.1f}·10¹⁰ collisions in all, {cpu / 60:.0f} CPU minutes for the {len(rows)} points on one "
+      f"thread (about {total / max(cpu, 1e-9) / 1e6:.0f}·10⁶ collisions per CPU second); fluxes sampled "
       f"every {s['dt']}/ν0, time-origin basis K = {s['basis']}, default window (four 1/e lags) and exponential "
       f"tail. Seeds {s['seed']} + point index, in the order of the table. Error bars: jackknife over the "
       f"{s['replicas']} replicas (one standard error; itself uncertain by about 18 %). **Targets:** error bar "
@@ -338,12 +352,13 @@ def render(rows, nrows, xrows=()):
     w("```")
     w("")
     w("`--run` and the other run options add only the points missing from their JSON file (delete it to redo "
-      "them). The recorded grid was run as `python benchmarks/bench_dsmc.py --green-kubo --gk-points "
-      "3:1.0,3:0.9,...,3:0.0,2:1.0,...,2:0.0 --gk-collisions 30000 --gk-particles 1000 --gk-replicas 16 "
-      "--gk-basis 3 --gk-dt 0.2 --gk-seed 2024 --gk-workers 1 --gk-save-dir DIR --json LOG` (the same calls, "
-      "seeds and row format) and converted with `python scripts/make_validation_transport.py --from-npz DIR "
-      "--timing LOG`, which re-analyses the saved accumulators with the current `dsmc.transport` analysis "
-      "(identical values).")
+      "them). The recorded data were run with `--run --run-finite-n --run-extra --workers 2` (both cores; the "
+      "numbers do not depend on the number of threads), the four d = 2 points named under Run again after "
+      "deleting their first, shorter rows. The collision loop was made about twice as fast before these runs "
+      "(dsmc.md 4); the runs that kept the collisions, N and seed of the previous record reproduce its "
+      "numbers to 4–5 digits in d = 3 and in the elastic d = 2 runs (the new renormalisations and the batched "
+      "totals change units and summation order, not the chain of accepted pairs), while the inelastic d = 2 "
+      "runs part from the old chains at some collision and are new, independent samples.")
     w("")
     w(END)
     return "\n".join(L)
@@ -375,10 +390,9 @@ def reading(rows):
         w(f"- **Elastic disks (d = 2, α = 1)**, against the converged solver (η* = {e2['converged']['eta']:.4f}, "
           f"κ* = {e2['converged']['kappa']:.4f}): η* = {e2['eta']:.4f} ± {e2['eta_err']:.4f} "
           f"({fmt_z((e2['eta'] - e2['converged']['eta']) / e2['eta_err'])} σ), κ* = {e2['kappa']:.4f} ± "
-          f"{e2['kappa_err']:.4f} ({fmt_z((e2['kappa'] - e2['converged']['kappa']) / e2['kappa_err'])} σ). The η* "
-          "deficit is the largest |z| of η* in the grid; see the 2D finite-N runs below: the N = 250 value agrees "
-          "with the b/N bias of the d = 3 series, the N = 1000 grid value lies below that prediction and the "
-          "N = 4000 value above it.")
+          f"{e2['kappa_err']:.4f} ({fmt_z((e2['kappa'] - e2['converged']['kappa']) / e2['kappa_err'])} σ), "
+          f"{e2['eta'] / e2['converged']['eta'] - 1:+.1%} in η*; see the 2D finite-N runs below for the N "
+          "dependence of this point.")
     for c in COEFFS:
         inel = [r for r in rows if r["alpha"] < 1.0]
         zs = [(abs((r[c] - reference(r, c)[0]) / r[c + "_err"]), r) for r in inel]
@@ -402,23 +416,34 @@ def reading(rows):
                 f"α ≤ 0.5, modified Sonine at {sum(z > 3 for z, _ in msz)} of {len(msz)} inelastic points"
                 + (" (" + ", ".join(f"d = {int(r['dim'])} α = {r['alpha']}" for z, r in msz if z > 3) + ")"
                    if 0 < sum(z > 3 for z, _ in msz) <= 12 else "") + ".")
+        if c == "eta" and out2:
+            dev = [r["eta"] / r["converged"]["eta"] - 1 for _, r in out2]
+            neg = sum(x < 0 for x in dev)
+            txt += (f" {neg} of these {len(out2)} deviations are negative, {_band([-x for x in dev])} below the "
+                    "converged value: at N = 1000 η* carries the finite-N bias b/N measured below (b ≈ −2 to −3 "
+                    "at α = 0.5, about −0.2 %), which error bars of 0.03–0.1 % resolve; at α = 0.5 the "
+                    "extrapolations N → ∞ agree with the converged value (finite-N sections). At the strongest "
+                    "dissipation the K = 2 → 3 step of the basis is of the same size (see Basis below), so there the "
+                    "deficit mixes the finite-N bias and the basis remainder.")
         w(txt)
     w("")
     w("**Targets not met, and what would meet them.** The error bars fall as (run length)^(−1/2) "
       "(at fixed N the Green–Kubo noise is per particle and does not fall with N; dsmc.md 6.4), so a point with "
-      "relative error ε needs (ε/target)² times the run. Runs needed with N = 1000 and 16 replicas "
-      "(collisions per particle per replica; the grid used "
-      f"{SETTINGS['collisions']}):")
+      "relative error ε needs (ε/target)² times the run. Points still short of a target, and the run that "
+      "would meet it with N = 1000 and 16 replicas (collisions per particle per replica):")
     w("")
-    w("| d | α | coefficient | error now | collisions per particle for the target | CPU minutes at the grid's rate |")
-    w("|---|---|---|---|---|---|")
-    for r in rows:
-        for c in COEFFS:
-            if target_met(r, c) is False:
-                n = needed_collisions(r, c)
-                t = (r.get("cpu_time") or 0) * n / r["requested_collisions"]
-                w(f"| {int(r['dim'])} | {r['alpha']} | {SYM[c]} | {rel_err(r, c):.1%} | {n:.2g} | "
-                  f"{t / 60:.0f} |")
+    missed = [(r, c) for r in rows for c in COEFFS if target_met(r, c) is False]
+    if not missed:
+        w("None: every target is met at every point.")
+    else:
+        w("| d | α | coefficient | collisions per particle run | error | collisions per particle for the target "
+          "| CPU minutes at this run's rate |")
+        w("|---|---|---|---|---|---|---|")
+        for r, c in missed:
+            n = needed_collisions(r, c)
+            t = (r.get("cpu_time") or 0) * n / r["requested_collisions"]
+            w(f"| {int(r['dim'])} | {r['alpha']} | {SYM[c]} | {r['requested_collisions']:.0f} | {rel_err(r, c):.1%} "
+              f"| {n:.2g} | {t / 60:.0f} |")
     w("")
     w("Why κ*, μ* are noisier: their integrands carry e^{+ζ*s/2}, which amplifies the noise at long lags, and "
       "decay slowly at strong dissipation (rate ν_κ* − 2ζ* at first Sonine). The jackknife error bars agree with "
@@ -455,6 +480,15 @@ def reading(rows):
                   if r["alpha"] in (0.5, 0.0)) +
       ": the correction of theory.md Green–Kubo §3 is needed.")
     return "\n".join(L)
+
+
+def _kappa_mean_text(d, runs):
+    """Weighted mean of kappa*/converged - 1 over ``runs`` (same d, alpha), as text with its z."""
+    x = np.array([r["kappa"] / r["converged"]["kappa"] - 1 for r in runs])
+    s = np.array([r["kappa_err"] / r["converged"]["kappa"] for r in runs])
+    w = 1 / s ** 2
+    m, e = float((w * x).sum() / w.sum()), float(w.sum() ** -0.5)
+    return f"d = {d}: {m:+.2%} ± {e:.2%} ({fmt_z(m / e)} σ, {len(runs)} runs)"
 
 
 def _band_x(vals):
@@ -515,15 +549,16 @@ def extra_text(xrows, rows, nrows=()):
     b3 = fit_finite_n(nrows)[2] if len(nrows) >= 3 else None
     L = []
     w = L.append
-    w("### Further runs: finite N in 2D, and four times the run at α = 0.5")
+    w("### Further runs: finite N in 2D, and a second run at α = 0.5")
     w("")
     if not xrows:
         w(f"(not run yet: `{RUN_X_CMD}`)")
         return "\n".join(L)
     grid = {(int(r["dim"]), r["alpha"]): r for r in rows}
     w("Same settings as the grid except N, the collisions per particle and the seed; z against the converged "
-      "value (PA for d = 3 at α = 1 does not occur here). \"finite-N\": equal collisions per replica as the grid "
-      "point (N × collisions = 3·10⁷); \"long\": four times the grid's run.")
+      "value (PA for d = 3 at α = 1 does not occur here). \"finite-N\": equal collisions per replica as a "
+      "grid point of 30000 collisions per particle (N × collisions = 3·10⁷); \"long\": 120000 collisions per "
+      "particle, an independent second run of the grid point (other seed).")
     w("")
     w("| series | d | α | N | collisions per particle | seed | η* | z | κ* | z | μ* | z | run_too_short |")
     w("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
@@ -559,7 +594,9 @@ def extra_text(xrows, rows, nrows=()):
         met = [SYM[c] for c in COEFFS if target_met(r, c)]
         w(f"- long, d = {int(r['dim'])}, α = {r['alpha']}: error bars "
           + ", ".join(f"{SYM[c]} {ratio[c]:.2f}" for c in COEFFS)
-          + f" times the grid's (expected (1/4)^(1/2) = 0.5); targets met: {', '.join(met) if met else 'none'}. "
+          + f" times the grid point's (expected ({g['requested_collisions']:.0f}/{r['requested_collisions']:.0f})^(1/2) = "
+          f"{(g['requested_collisions'] / r['requested_collisions']) ** 0.5:.2f}); targets met: "
+          f"{', '.join(met) if met else 'none'}. "
           f"κ* = {r['kappa']:.4f} ± {r['kappa_err']:.4f} is {r['kappa'] / r['converged']['kappa'] - 1:+.1%} "
           f"({fmt_z((r['kappa'] - r['converged']['kappa']) / r['kappa_err'])} σ) from the converged value; with three "
           f"instead of four 1/e lags {r['window_scan']['3']['kappa']['value']:.4f} ± "
@@ -584,17 +621,13 @@ def extra_text(xrows, rows, nrows=()):
                 f"{r4['basis_check']['4']['kappa'] / r4['basis_check']['3']['kappa'] - 1:+.2%}, so the basis "
                 "remainder is excluded; " if r4 is not None else "the last basis step is smaller than the deficit; ")
         w("")
-        w("At the 0.6 % level of the long runs κ* lies 1–2 % below the converged value at α = 0.5 in both "
-          "dimensions (z above), and the shorter window does not remove it, so it is not the window drift; the "
-          "finite-N shift of a2 moves κ* by about 0.2 % (dsmc.md 6.4); " + step +
-          "the long runs' κ* error bars came out smaller than half the grid's (a 16-replica jackknife is "
-          "itself uncertain by about 18 %); with half the grid's error bars instead, z would be "
-          + ", ".join(f"{fmt_z((r['kappa'] - r['converged']['kappa']) / (0.5 * grid[(int(r['dim']), r['alpha'])]['kappa_err']))}"
-                      f" (d = {int(r['dim'])})" for r in longs if (int(r["dim"]), r["alpha"]) in grid)
-          + ". This is a possible "
-          "systematic of κ* of 1–2 % at N = 1000 that the grid's 1–4 % error bars at α ≤ 0.5 do not resolve; its "
-          "cause (finite N in κ* beyond a2, or the tail model) is not identified by these runs, and κ* from this "
-          "method should not be trusted to better than about 2 % at strong dissipation until it is.")
+        w("**κ* at α = 0.5, all runs at N = 1000.** Weighted mean of κ*/κ*_converged − 1 over the grid point "
+          "and the long run: "
+          + "; ".join(_kappa_mean_text(d, [grid[(d, 0.5)]] + [r for r in longs if int(r["dim"]) == d])
+                      for d in (3, 2) if (d, 0.5) in grid)
+          + ". The K = 2 → 3 step moves κ* by " + ", ".join(
+              f"{r['basis_check']['3']['kappa'] / r['basis_check']['2']['kappa'] - 1:+.1%} (d = {int(r['dim'])})"
+              for r in longs) + "; " + step + "the finite-N shift of a2 moves κ* by about 0.2 % (dsmc.md 6.4).")
     short = [r for r in xrows if r["series"] == "short"]
     if short:
         w("")
@@ -678,7 +711,7 @@ def make_figure(rows, path=FIG):
     axes[0, 2].set_ylim(-0.2, 2.8)
     axes[0, 0].legend(fontsize=6.5, ncol=2)
     axes[1, 0].legend(fontsize=6.5, ncol=2, title="theory (clipped at ±12)", title_fontsize=6.5)
-    fig.suptitle("Green–Kubo DSMC (N = 1000 × 16 replicas, 3·10⁴ collisions per particle) against the "
+    fig.suptitle("Green–Kubo DSMC (N = 1000 × 16 replicas, 3·10⁴–6.7·10⁵ collisions per particle) against the "
                  "converged solver (PA at α = 1, d = 3), first and modified Sonine", fontsize=9)
     fig.tight_layout()
     fig.savefig(path, dpi=130)
