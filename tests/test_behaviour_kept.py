@@ -21,7 +21,12 @@ HERE = Path(__file__).resolve().parent
 SCRIPT = HERE.parent / "scripts" / "record_behaviour.py"
 DATA = HERE / "data" / "behaviour.json"
 
-RTOL = 1e-12
+#: Values must reproduce to RTOL.  The radial solves are ill-conditioned (condition up to ~6e10), so
+#: the last bits of the BLAS kernels (chosen by the CPU) move their results by up to ~1e-10 relative
+#: between machines, and the error estimates (differences of two resolutions, fields ``*_err``) by up
+#: to ~1e-5 relative (measured between the recording machine and the CI machine of 2026-12-22).
+RTOL = 1e-9
+RTOL_ERR = 1e-4
 ATOL = 1e-300
 
 # case id -> list of (field name, reason) whose change is allowed; only those fields are skipped.
@@ -161,12 +166,12 @@ def _float_of(x):
     return x
 
 
-def floats_close(a, b):
+def floats_close(a, b, rtol=RTOL):
     if math.isnan(a) or math.isnan(b):
         return math.isnan(a) and math.isnan(b)
     if math.isinf(a) or math.isinf(b):
         return a == b
-    return abs(a - b) <= max(RTOL * max(abs(a), abs(b)), ATOL)
+    return abs(a - b) <= max(rtol * max(abs(a), abs(b)), ATOL)
 
 
 def compare(new, old, path, allowed, problems):
@@ -218,7 +223,7 @@ def compare(new, old, path, allowed, problems):
         if a != b:
             problems.append(f"{path}: {a} != recorded {b}")
         return
-    if not isinstance(a, (int, float)) or not floats_close(float(a), float(b)):
+    if not isinstance(a, (int, float)) or not floats_close(float(a), float(b), RTOL_ERR if "_err" in path else RTOL):
         problems.append(f"{path}: {new!r} != recorded {old!r}")
 
 
@@ -241,12 +246,15 @@ def test_allowed_changes_are_explained():
 
 
 def test_compare_detects_a_small_change():
-    """The comparison itself fails on a 1e-10 relative change of a float and of a number in a text."""
+    """The comparison itself fails on a 1e-8 relative change of a float and of a number in a text, and
+    on a 1e-3 change of an error estimate, and passes changes below RTOL, RTOL_ERR."""
     problems = []
-    compare({"x": 1.0 + 1e-10}, {"x": 1.0}, "", {}, problems)
-    compare({"t": {"__text__": "eta 1.0000000001"}}, {"t": {"__text__": "eta 1.0"}}, "", {}, problems)
-    compare({"y": "nan", "z": True}, {"y": "nan", "z": True}, "", {}, problems)
-    assert len(problems) == 2, problems
+    compare({"x": 1.0 + 1e-8}, {"x": 1.0}, "", {}, problems)
+    compare({"t": {"__text__": "eta 1.00000001"}}, {"t": {"__text__": "eta 1.0"}}, "", {}, problems)
+    compare({"eta_err": 1.001e-6}, {"eta_err": 1e-6}, "", {}, problems)
+    compare({"y": "nan", "z": True, "w": 1.0 + 1e-10, "a_err": 1.00001e-6}, {"y": "nan", "z": True, "w": 1.0,
+                                                                           "a_err": 1e-6}, "", {}, problems)
+    assert len(problems) == 3, problems
 
 
 @pytest.mark.parametrize("case_id", CASE_IDS)

@@ -20,6 +20,14 @@ from granular_transport.symbolic import converged as cv
 
 REPO = Path(__file__).resolve().parent.parent
 DATA = json.loads(Path(cv.DATA_FILE).read_text())
+#: Reproducibility of a fresh radial solve across machines: the BLAS kernels (chosen by the CPU) change
+#: the last bits, and the condition of the radial systems (up to ~6e10) amplifies them to ~1e-9 relative
+#: (measured between the recording machine and the CI machine of 2026-12-22).
+REPRO_RTOL = 1e-8
+#: The fitted tail slope of the speed distribution (far tail, where the distribution is ~1e-11) moves
+#: more: up to 1e-4 relative (d = 3) between the same two machines, still below its certified accuracy
+#: (max_rel 4.5e-4 in d = 3, 3.4e-3 in d = 2, stored in the data file).
+REPRO_RTOL_Q = {"tail_slope": 3e-4}
 REFERENCE = json.loads((REPO / "tests" / "data" / "radial_reference.json").read_text())
 
 
@@ -66,7 +74,9 @@ def test_series_are_the_fit_of_the_stored_node_values():
         a = np.array(d["node_alpha"])
         for q, e in d["quantities"].items():
             g = (np.array(e["node_values"]) - e["offset"]) / mod.factor(e["factor"], a)
-            np.testing.assert_array_equal(mod.series(a, g, mod.cut_for(q, DATA["parameters"]["cut"])), e["coef"], err_msg=(dim, q))
+            # the same least-squares fit; its last bits depend on the BLAS kernels of the CPU
+            np.testing.assert_allclose(mod.series(a, g, mod.cut_for(q, DATA["parameters"]["cut"])), e["coef"],
+                                       rtol=1e-12, atol=1e-14, err_msg=(dim, q))
 
 
 @pytest.mark.slow
@@ -79,7 +89,7 @@ def test_fresh_solves_at_some_nodes_equal_the_stored_ones():
         idx = np.sort(rng.choice(len(d["node_alpha"]), 3, replace=False))
         fresh = mod.solve_fresh([d["node_alpha"][i] for i in idx], dim, DATA["parameters"]["level"])
         for q, e in d["quantities"].items():
-            np.testing.assert_allclose(fresh[q], np.array(e["node_values"])[idx], rtol=1e-10, atol=1e-13,
+            np.testing.assert_allclose(fresh[q], np.array(e["node_values"])[idx], rtol=REPRO_RTOL_Q.get(q, REPRO_RTOL), atol=1e-13,
                                        err_msg=(dim, q))
 
 
@@ -101,7 +111,9 @@ def test_certificate_on_a_random_subset_of_its_check_values():
         for q in cv.QUANTITIES:
             cert = np.array(d["quantities"][q]["certificate"]["bins_abs"])[bins]
             dev = np.abs(vals[q] - fresh[q])
-            assert np.all(dev <= cert * (1 + 1e-6) + 1e-14), (dim, q, seed, alpha[np.argmax(dev - cert)])
+            # the certificate was measured against solves on another machine: allow their reproducibility
+            assert np.all(dev <= cert * (1 + 1e-6) + REPRO_RTOL_Q.get(q, REPRO_RTOL) * np.abs(fresh[q]) + 1e-14), \
+                (dim, q, seed, alpha[np.argmax(dev - cert)])
 
 
 @pytest.mark.parametrize("dim", [2, 3])

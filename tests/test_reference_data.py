@@ -34,4 +34,5 @@ def test_random_subset_regenerates():
         idx = rng.choice(len(v["alpha"]), 2, replace=False)
         fresh = _script().solve([v["alpha"][i] for i in idx], dim, DATA["level"])
         for q in ("eta", "kappa", "mu", "zeta", "a2"):
-            np.testing.assert_allclose(fresh[q], np.array(v[q])[idx], rtol=1e-9, atol=1e-12, err_msg=(dim, q, seed))
+            # fresh solves reproduce to ~1e-9 across machines (BLAS kernels, condition up to ~6e10)
+            np.testing.assert_allclose(fresh[q], np.array(v[q])[idx], rtol=1e-8, atol=1e-12, err_msg=(dim, q, seed))
