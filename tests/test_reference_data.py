@@ -34,5 +34,6 @@ def test_random_subset_regenerates():
         idx = rng.choice(len(v["alpha"]), 2, replace=False)
         fresh = _script().solve([v["alpha"][i] for i in idx], dim, DATA["level"])
         for q in ("eta", "kappa", "mu", "zeta", "a2"):
-            # fresh solves reproduce to ~1e-9 across machines (BLAS kernels, condition up to ~6e10)
-            np.testing.assert_allclose(fresh[q], np.array(v[q])[idx], rtol=1e-8, atol=1e-12, err_msg=(dim, q, seed))
+            # fresh solves reproduce to ~1e-9, at most 1.5e-8 measured, across machines (BLAS kernels, condition up to
+            # ~6e10); the bar 1e-7 is the accuracy promised for the converged values (docs/accuracy.md)
+            np.testing.assert_allclose(fresh[q], np.array(v[q])[idx], rtol=1e-7, atol=1e-12, err_msg=(dim, q, seed))
