@@ -21,7 +21,7 @@ Measures
 
 Usage::
 
-    python benchmarks/bench_dsmc.py [--repeat 3] [--json out.json]
+    python benchmarks/bench_dsmc.py [--repeat 7] [--json out.json]
     python benchmarks/bench_dsmc.py --green-kubo [--gk-collisions 60000] [--gk-points 3:1.0,3:0.5] [--json out.jsonl]
     python benchmarks/bench_dsmc.py --gk-markdown out.jsonl      # the table of that file
 """
@@ -68,7 +68,7 @@ def collisions_per_second(repeat):
             threads = 1 if backend == "numpy" else (workers or os.cpu_count())   # the numpy rounds use one thread
             rows.append(dict(backend=backend, workers=threads, dim=dim, particles=particles,
                              replicas=replicas, collisions_per_second=wall, collisions_per_cpu_second=cpu,
-                             repeats=repeat))
+                             best_per_cpu_second=float(max(x[1] for x in runs)), repeats=repeat))
             print(f"{backend:5s} threads={threads} d={dim} N={particles:6d} R={replicas}: "
                   f"{wall:.3g} collisions/s (median wall), {cpu:.3g} per CPU second", flush=True)
     return rows
@@ -230,7 +230,7 @@ def green_kubo_markdown(path):
 
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--repeat", type=int, default=3)
+    p.add_argument("--repeat", type=int, default=7, help="runs per figure (medians; the machine may be shared)")
     p.add_argument("--json", default=None, help="write the numbers to this JSON file")
     p.add_argument("--green-kubo", action="store_true", help="only the Green-Kubo validation table")
     p.add_argument("--gk-collisions", type=float, default=60000)

@@ -7,7 +7,7 @@ new / old:
 - ``dsmc.hcs(0.5, dim, particles=10000, replicas=2, collisions=100, burn_in=2, backend="numba")``
   (default sampling every 0.5 collisions per particle; burn-in counted), d = 3 and 2;
 - ``dsmc.transport(alpha, dim, particles=1000, collisions=3000, replicas=2, basis=3, dt=0.2)``
-  (the validation grid's settings), alpha = 0.5, d = 3 and 2; the CPU time of the collision loop.
+  (the validation grid's settings), alpha = 0.5 and 0.1, d = 3 and 2; the CPU time of the collision loop.
 
 The compilation is done (and cached) in each process before timing.
 
@@ -41,10 +41,11 @@ for d in (3, 2):
     cpu = time.process_time() - c0
     out[f"hcs d={d} N=10000"] = (r.metadata["total_collisions"] + r.metadata["burn_in_collisions"]) / cpu
 for d in (3, 2):
-    r = dsmc.transport(0.5, d, particles=1000, collisions=3000, replicas=2, seed=1, basis=3, dt=0.2, workers=1)
-    m = r.metadata
-    out[f"transport d={d} alpha=0.5 N=1000 K=3"] = (m["total_collisions"] * (1 + m["burn_in"] / 3000)
-                                                    / m["cpu_time"])
+    for alpha in (0.5, 0.1):
+        r = dsmc.transport(alpha, d, particles=1000, collisions=3000, replicas=2, seed=1, basis=3, dt=0.2, workers=1)
+        m = r.metadata
+        out[f"transport d={d} alpha={alpha} N=1000 K=3"] = (m["total_collisions"] * (1 + m["burn_in"] / 3000)
+                                                             / m["cpu_time"])
 print(json.dumps(out))
 """
 

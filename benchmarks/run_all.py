@@ -413,14 +413,14 @@ def _dsmc_section(data):
     if data is None:
         return "## DSMC\n\nNot run (`--no-dsmc`); see `benchmarks/bench_dsmc.py`.\n"
     lines = ["## DSMC\n", "`benchmarks/bench_dsmc.py`, run by this script. Collisions per second of `dsmc.hcs` "
-             "(α = 0.5, medians of its repeats, burn-in and sampling included) with the numpy rounds (target "
+             "(α = 0.5, medians and best of its repeats, burn-in and sampling included; the status is the median's) with the numpy rounds (target "
              "≥ 10⁶/s wall) and the compiled loop (numba) on one thread (target ≥ 10⁷ per CPU second) and on "
              "all cores, all in the same run; the numpy rate is the baseline of the ratio. Then the Green–Kubo "
              "runs of `dsmc.transport` on one thread (target ≥ 10⁷ collisions per CPU second), and the wall "
              "time to a2 at α = 0.5, d = 3 with a standard error ≤ 0.001 (target < 1 min).\n",
              f"Load average before / after: {data.get('loadavg_before')} / {data.get('loadavg_after')}.\n",
-             "| backend | threads | d | particles | replicas | collisions/s (wall) | per CPU second | "
-             "ratio to numpy | target | status |", "|---|---|---|---|---|---|---|---|---|---|"]
+             "| backend | threads | d | particles | replicas | collisions/s (wall) | per CPU second | best per CPU "
+             "second | ratio to numpy | target | status |", "|---|---|---|---|---|---|---|---|---|---|---|"]
     rows = data.get("throughput", [])
     base = {(r["dim"], r["particles"]): r["collisions_per_second"] for r in rows if r.get("backend") == "numpy"}
     for r in rows:
@@ -439,7 +439,7 @@ def _dsmc_section(data):
         ratio = f"{r['collisions_per_second'] / b:.3g}" if (b and backend != "numpy") else "–"
         lines.append(f"| {backend} | {r.get('workers', 1)} | {r['dim']} | {r['particles']} | {r['replicas']} | "
                      f"{r['collisions_per_second']:.3g} | {r.get('collisions_per_cpu_second', float('nan')):.3g} | "
-                     f"{ratio} | {target} | {status} |")
+                     f"{r.get('best_per_cpu_second', float('nan')):.3g} | {ratio} | {target} | {status} |")
     gk = data.get("green_kubo") or []
     if gk:
         lines += ["", "Green–Kubo runs (`dsmc.transport`, one thread, 2 replicas, 3000 collisions per particle, "

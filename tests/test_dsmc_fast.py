@@ -14,6 +14,7 @@ Reference values:
 import os
 import subprocess
 import sys
+import warnings
 
 import numpy as np
 import pytest
@@ -85,9 +86,10 @@ def test_numba_seed_reproducible_and_independent_of_workers():
 def test_backends_give_the_same_statistics(dim):
     """Same chain, different random numbers: a2 and zeta* agree within 3 combined standard errors.
 
-    alpha = 0.3, where a2 is about 0.1 (3D) so a missing or wrong collision rule would show; the
-    bar (about 0.003 in a2, 0.002 in zeta*) is far below the a2 itself and below the 0.015 error of
-    the explicit ("simultaneous") scheme at step 0.08 measured in docs/dsmc.md section 3.
+    alpha = 0.3, where a2 is about 0.1 (3D) and 0.15 (2D) so a missing or wrong collision rule would
+    show; the bar (about 0.004 in a2 in 3D, 0.0065 in 2D, 0.002 in zeta*) is far below the a2 itself
+    and below the 0.015 error of the explicit ("simultaneous") scheme at step 0.08 measured in
+    docs/dsmc.md section 3; the error bars themselves scatter by about 20 % (16 replicas).
     """
     pytest.importorskip("numba")
     kw = dict(alpha=0.3, dim=dim, particles=2000, collisions=120, replicas=16, seed=5)
@@ -96,7 +98,7 @@ def test_backends_give_the_same_statistics(dim):
     assert b.metadata["backend"] == "numba"
     bar_a2 = 3 * np.hypot(a.a2_err, b.a2_err)
     bar_z = 3 * np.hypot(a.zeta_err, b.zeta_err)
-    assert bar_a2 < 0.006 and bar_z < 0.004
+    assert bar_a2 < 0.009 and bar_z < 0.004
     assert abs(a.a2 - b.a2) < bar_a2, (a.a2, b.a2, bar_a2)
     assert abs(a.zeta - b.zeta) < bar_z, (a.zeta, b.zeta, bar_z)
     assert abs(b.zeta_collisional - b.zeta) < 3 * np.hypot(b.zeta_err, b.zeta_collisional_err)
@@ -202,20 +204,22 @@ def test_green_kubo_flags_a_run_too_short():
     assert ok.reanalyse(basis=2).eta == ok.basis_check[2]["eta"]
 
 
+@pytest.mark.parametrize("K", [1, 2, 3, 4])
 @pytest.mark.parametrize("dim", [2, 3])
-def test_green_kubo_totals_are_the_basis_sums(dim):
+def test_green_kubo_totals_are_the_basis_sums(dim, K):
     """The kernel's totals of all particles equal the basis sums computed here with numpy.
 
     Columns: tensor D(c) c^{2m} (m = 0..K-1; components xx, yy, [zz], xy, [xz, yz]), then vector
-    c c^{2m} (m = 1..K), as documented in kernels.py; D(c) = cc - c^2 I/d.  Catches a wrong power,
-    component, sign or column order in the batched fold that keeps them up to date.
+    c c^{2m} (m = 1..K), as documented in gk_kernels.py; D(c) = cc - c^2 I/d.  Catches a wrong power,
+    component, sign or column order in the batched fold that keeps them up to date, for every basis
+    size the kernel compiles separately (K = 1..4).
     """
     pytest.importorskip("numba")
-    from granular_transport.dsmc import kernels
-    K, n = 3, 257
+    from granular_transport.dsmc import gk_kernels
+    n = 257
     v = np.random.default_rng(dim).standard_normal((n, dim))
     tot = np.zeros(K * (3 if dim == 2 else 6) + K * dim)
-    kernels._recompute(v, K, tot, np.zeros((3, n)))
+    gk_kernels._recompute(v, K, tot, np.zeros((3, n)))
     x = (v ** 2).sum(axis=1)
     D = v[:, :, None] * v[:, None, :] - np.eye(dim)[None] * x[:, None, None] / dim
     comps = [(0, 0), (1, 1), (0, 1)] if dim == 2 else [(0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2)]
@@ -251,3 +255,60 @@ def test_green_kubo_progress_reports_batches_without_changing_the_numbers():
         b = dsmc.transport(**kw)
     assert seen == [0.0, 0.4, 0.8, 1.0]
     assert (a.eta, a.kappa, a.mu, a.zeta) == (b.eta, b.kappa, b.mu, b.zeta)
+
+
+def test_kernel_reductions_against_numpy():
+    """The vectorised one-pass reductions of the kernels against numpy on random input.
+
+    top2 (the speed bounds: a q2 below the true second speed would clip collisions), with ties;
+    _moments (the one-particle moments of the Green-Kubo normalisation); squares and center.
+    """
+    pytest.importorskip("numba")
+    from granular_transport.dsmc import gk_kernels, kernels
+    rng = np.random.default_rng(11)
+    for t in range(400):
+        n = int(rng.integers(2, 40))
+        c = rng.integers(0, 5, n).astype(float) if t % 2 else rng.random(n)
+        top = np.sort(c)[::-1]
+        assert kernels.top2(c) == (top[0], top[1]), c
+    c2 = rng.random(501) * 3.0
+    out = np.zeros(7)
+    gk_kernels._moments(c2.copy(), 1.5, out, np.empty(501))
+    np.testing.assert_allclose(out, [np.mean((c2 / 1.5) ** (m + 1)) for m in range(7)], rtol=1e-13)
+    for dim in (2, 3):
+        v = rng.standard_normal((301, dim)) + 0.3
+        w = v.copy()
+        kernels.center(w)
+        np.testing.assert_allclose(w, v - v.mean(axis=0), rtol=0, atol=1e-14)
+        sq = np.empty(301)
+        t1, t2, t3 = kernels.squares(w, sq)
+        x = (w ** 2).sum(axis=1)
+        np.testing.assert_allclose(sq, x, rtol=1e-15)
+        np.testing.assert_allclose([t1, t2, t3], [x.sum(), (x ** 2).sum(), (x ** 3).sum()], rtol=1e-13)
+
+
+def test_green_kubo_sector_lags_change_nothing_but_the_cost():
+    """eta*'s correlations are kept to 12/(its first-Sonine rate), shorter than kappa*'s and mu*'s.
+
+    The same run (same seed, hence the same chain) with both sectors kept to the longer lag gives
+    the same coefficients and error bars to rounding: the tensor lags dropped are beyond every
+    window the analysis uses (including the window scan up to eight 1/e lags, checked here too).
+    """
+    pytest.importorskip("numba")
+    kw = dict(particles=300, collisions=3000, replicas=2, seed=21, workers=1)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        short = dsmc.transport(0.3, 3, **kw)
+        full = dsmc.transport(0.3, 3, max_lag=short.metadata["max_lag"], **kw)
+    assert short.metadata["max_lag_eta"] < 0.6 * short.metadata["max_lag_kappa"]
+    assert short.accumulators["ctens"].shape[-1] < full.accumulators["ctens"].shape[-1]
+    for c in ("eta", "kappa", "mu"):
+        assert getattr(short, c) == pytest.approx(getattr(full, c), rel=1e-12, abs=1e-14)
+        assert getattr(short, c + "_err") == pytest.approx(getattr(full, c + "_err"), rel=1e-9, abs=1e-14)
+    n_eta = short.accumulators["ctens"].shape[-1]
+    assert np.isnan(short.integrand["eta"][n_eta:]).all() and np.isfinite(short.integrand["eta"][:n_eta]).all()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        wide_s, wide_f = short.reanalyse(window_factor=8.0), full.reanalyse(window_factor=8.0)
+    assert wide_s.window["eta"] == wide_f.window["eta"] < short.metadata["max_lag_eta"]
+    assert wide_s.eta == pytest.approx(wide_f.eta, rel=1e-12)

@@ -25,7 +25,7 @@ of the collision-generated pair correlations of the finite rescaled gas (``docs/
 "Green-Kubo formulas for the cooling state", derives it). The targets
 :math:`\langle\theta_p, S_X\rangle` are one-particle moments by integration by parts.
 
-Requires numba (extra ``fast``): the collision loop is :func:`granular_transport.dsmc.kernels.gk_replicas`.
+Requires numba (extra ``fast``): the collision loop is :func:`granular_transport.dsmc.gk_kernels.gk_replicas`.
 
 References
 ----------
@@ -85,10 +85,11 @@ class GreenKuboResult:
         inside the measured range (fitted rate <= 0, or the integrand at the window end is
         above 10% of its largest value); the value is then unreliable. mu* inherits kappa*'s flag.
     times : numpy.ndarray
-        Lags s [1/nu0] of the integrands.
+        Lags s [1/nu0] of the integrands (up to the longer sector's longest lag).
     integrand : dict
         Integrands of eta*, kappa*, mu* on ``times`` (already multiplied by their exponential
-        factor and normalisation, so that each coefficient is their integral), and ``A``, ``B``:
+        factor and normalisation, so that each coefficient is their integral; NaN beyond the
+        sector's own longest lag, ``metadata["max_lag_eta"]`` or ``["max_lag_kappa"]``), and ``A``, ``B``:
         :math:`-P C_A`, :math:`-P C_B`; mu* is computed as
         :math:`2\kappa^* + \int(-PC_B) - 2\int(-PC_A)` (same value, better-behaved tails).
     particles, replicas : int
@@ -273,8 +274,9 @@ def _coefficients(S, d, N, K, dt, windows=None, fits=None, window_factor=4.0):
     ns = S["info"][0]
     cnt = S["cnt"]
     L = cnt.size
-    Ct = S["ctens"][:K] / (cnt[None, :] * N)
-    Cv = S["cvec"][:K] / (cnt[None, :] * N)
+    Lt, Lv = S["ctens"].shape[-1], S["cvec"].shape[-1]     # each sector's lags (<= L)
+    Ct = S["ctens"][:K] / (cnt[None, :Lt] * N)
+    Cv = S["cvec"][:K] / (cnt[None, :Lv] * N)
     Mt = S["mtens"][:K, :K] / (ns * N)
     Mv = S["mvec"][:K, :K] / (ns * N)
     mom = S["scal"] / ns                       # mom[m] = <c^(2(m+1))>
@@ -294,6 +296,7 @@ def _coefficients(S, d, N, K, dt, windows=None, fits=None, window_factor=4.0):
     # vector: momentum is exactly zero, so only the part of c c^(2k) orthogonal to c enters a total
     Mv_self = np.array([[c2(p + k + 1) - c2(p + 1) * c2(k + 1) / c2(1) for k in pv] for p in pv])
     s = np.arange(L) * dt
+    st, sv = s[:Lt], s[:Lv]
     P = 4.0 * (d - 1) / (d * d * (d + 2))
     out = {"zeta": zeta, "a2": 4.0 * mom[1] / (d * (d + 2)) - 1.0, "times": s}
     integrands = {}
@@ -304,17 +307,17 @@ def _coefficients(S, d, N, K, dt, windows=None, fits=None, window_factor=4.0):
         CC = bC @ Ct
         CA = bA @ Cv
         CB = bB @ Cv
-        ie = -2.0 / ((d - 1) * (d + 2)) * np.exp(-0.5 * zeta * s) * CC
-        ik = -P * np.exp(0.5 * zeta * s) * CA
-        im = -P * (CB + 2.0 * (np.exp(0.5 * zeta * s) - 1.0) * CA)
+        ie = -2.0 / ((d - 1) * (d + 2)) * np.exp(-0.5 * zeta * st) * CC
+        ik = -P * np.exp(0.5 * zeta * sv) * CA
+        im = -P * (CB + 2.0 * (np.exp(0.5 * zeta * sv) - 1.0) * CA)
         integrands[label] = {"eta": ie, "kappa": ik, "mu": im, "A": -P * CA, "B": -P * CB}
     if windows is None:
         windows = {}
         for key in ("eta", "kappa"):
             y = integrands[""][key]
             below = np.flatnonzero(y < y[0] / math.e)
-            se = below[0] * dt if below.size else (L - 1) * dt
-            windows[key] = min(window_factor * se, (L - 1) * dt)
+            se = below[0] * dt if below.size else (y.size - 1) * dt
+            windows[key] = min(window_factor * se, (y.size - 1) * dt)
         windows["mu"] = windows["kappa"]
     infos, new_fits = {}, {}
     for label in ("", "_naive"):
@@ -343,7 +346,8 @@ def _coefficients(S, d, N, K, dt, windows=None, fits=None, window_factor=4.0):
     out["windows"] = windows
     out["infos"] = infos
     out["fits"] = new_fits
-    out["integrand"] = integrands[""]
+    # on the common lags `times`; NaN beyond a sector's own longest lag
+    out["integrand"] = {k: np.concatenate([y, np.full(L - y.size, np.nan)]) for k, y in integrands[""].items()}
     return out
 
 
@@ -377,7 +381,9 @@ def transport(alpha, dim=3, particles=2000, collisions=10000.0, replicas=8, seed
         the exact, noise-free eta* integrand sampled at 0.2 recovers its integral to 5e-4,
         ``tests/test_green_kubo_formula.py``).
     max_lag : float or None, keyword-only
-        Longest lag [1/nu0]; default 12 / (first-Sonine decay rate), at most 400.
+        Longest lag [1/nu0] of the correlations; default per sector, 12 / (its first-Sonine decay
+        rate), at most 400: eta's (tensor) correlations, which decay faster, are kept to shorter lags
+        than kappa's and mu's (vector).  A given value applies to both.
     window : float or None, keyword-only
         Integration window [1/nu0] for all three coefficients; default (None): four times the
         lag at which each integrand falls below 1/e of its initial value (mu uses kappa's);
@@ -437,14 +443,21 @@ def transport(alpha, dim=3, particles=2000, collisions=10000.0, replicas=8, seed
     if not numba_available():
         raise ValueError("dsmc.transport needs numba for its collision loop "
                          "(pip install 'granular_transport[fast]')")
-    from granular_transport.dsmc.kernels import gk_replicas, replica_streams, set_workers
+    from granular_transport.dsmc.gk_kernels import gk_replicas
+    from granular_transport.dsmc.kernels import replica_streams, set_workers
 
     rates = first_sonine_rates(alpha, d)
+    # longest lag of each sector: the tensor (eta) correlations decay faster than the vector ones
+    # (kappa, mu), and the lag products are the costliest part of the sampling
     if max_lag is None:
-        max_lag = min(400.0, 12.0 / max(min(rates.values()), 0.03))
-    if window is not None and window > max_lag:
-        max_lag = window
-    L = int(round(max_lag / dt)) + 1
+        lag_t = min(400.0, 12.0 / max(rates["eta"], 0.03))
+        lag_v = min(400.0, 12.0 / max(min(rates["kappa"], rates["mu"]), 0.03))
+    else:
+        lag_t = lag_v = max_lag
+    if window is not None:
+        lag_t, lag_v = max(lag_t, window), max(lag_v, window)
+    Lt, Lv = int(round(lag_t / dt)) + 1, int(round(lag_v / dt)) + 1
+    L = max(Lt, Lv)
     omega = (d + 2) / 4.0
     run_tau = collisions / omega
     burn_tau = burn_in / omega
@@ -455,8 +468,8 @@ def transport(alpha, dim=3, particles=2000, collisions=10000.0, replicas=8, seed
     v = rng.standard_normal((R, N, d)) * math.sqrt(0.5)
     st = replica_streams(seed, R)
     cnt = np.zeros((R, L))
-    ctens = np.zeros((R, K, L))
-    cvec = np.zeros((R, K, L))
+    ctens = np.zeros((R, K, Lt))
+    cvec = np.zeros((R, K, Lv))
     mtens = np.zeros((R, K, K))
     mvec = np.zeros((R, K, K))
     scal = np.zeros((R, 2 * K + 1))
@@ -482,6 +495,7 @@ def transport(alpha, dim=3, particles=2000, collisions=10000.0, replicas=8, seed
 
     from granular_transport.version import __version__
     metadata = {"method": "dsmc-green-kubo", "seed": seed, "basis": K, "dt": dt, "max_lag": (L - 1) * dt,
+                "max_lag_eta": (Lt - 1) * dt, "max_lag_kappa": (Lv - 1) * dt,
                 "burn_in": burn_in, "run_tau": run_tau, "wall_time": wall, "cpu_time": cpu,
                 "workers": workers, "total_collisions": float(info[:, 1].sum()),
                 "collisions_per_second": float(info[:, 1].sum() * (1 + burn_tau / run_tau)) / wall,
