@@ -51,11 +51,12 @@ SETTINGS = dict(particles=1000, replicas=16, collisions=30000, basis=3, dt=0.2, 
 #: collisions per particle where 30000 does not meet the error-bar targets: sized from a first run of the
 #: grid at 30000 (relative errors e_kappa, e_mu) as 30000 * max((e_kappa/1%)^2, (e_mu/3%)^2) * 1.5, rounded up
 #: to 10^4 (the error falls as run^(-1/2); the factor 1.5 covers the ~18 % scatter of a jackknife error bar);
-#: d = 2, alpha = 0.8, 0.2, 0.1, 0 came out at 1.01-1.13 % (kappa*) or 3.15 % (mu*) with that sizing and were
-#: run again, longer, sized the same way from those errors with the target 0.85 % (2.6 % for mu*)
+#: points that came out above a target with that sizing (d = 2, alpha = 0.8, 0.2, 0.1, 0 in an earlier record;
+#: d = 3, alpha = 0.2 at 1.21 % and d = 2, alpha = 0.5 at 1.29 % / 3.1 % in this one) were sized again the same
+#: way from those errors with the target 0.85 % (2.6 % for mu*) and run again
 COLLISIONS = {(3, 0.8): 40000, (3, 0.6): 40000, (3, 0.5): 90000, (3, 0.4): 120000, (3, 0.3): 150000,
-              (3, 0.2): 110000, (3, 0.1): 240000, (3, 0.0): 620000,
-              (2, 0.8): 70000, (2, 0.7): 40000, (2, 0.6): 130000, (2, 0.5): 130000, (2, 0.4): 300000,
+              (3, 0.2): 230000, (3, 0.1): 240000, (3, 0.0): 620000,
+              (2, 0.8): 70000, (2, 0.7): 40000, (2, 0.6): 130000, (2, 0.5): 300000, (2, 0.4): 300000,
               (2, 0.3): 220000, (2, 0.2): 470000, (2, 0.1): 530000, (2, 0.0): 670000}
 #: finite-N series of eta* at alpha = 0.5, d = 3: equal collisions per replica, N x collisions = 3e7
 FINITE_N = dict(alpha=0.5, dim=3, particles=(250, 1000, 4000, 16000), particle_collisions=3.0e7, replicas=32,
@@ -352,13 +353,12 @@ def render(rows, nrows, xrows=()):
     w("```")
     w("")
     w("`--run` and the other run options add only the points missing from their JSON file (delete it to redo "
-      "them). The recorded data were run with `--run --run-finite-n --run-extra --workers 2` (both cores; the "
-      "numbers do not depend on the number of threads), the four d = 2 points named under Run again after "
-      "deleting their first, shorter rows. The collision loop was made about twice as fast before these runs "
-      "(dsmc.md 4); the runs that kept the collisions, N and seed of the previous record reproduce its "
-      "numbers to 4–5 digits in d = 3 and in the elastic d = 2 runs (the new renormalisations and the batched "
-      "totals change units and summation order, not the chain of accepted pairs), while the inelastic d = 2 "
-      "runs part from the old chains at some collision and are new, independent samples.")
+      "them). The recorded data were run from empty files with `--run --run-finite-n --run-extra --workers 2` "
+      "(both cores; the numbers do not depend on the number of threads) by the current collision loops "
+      "(dsmc.md 4), and the points d = 3, α = 0.2 and d = 2, α = 0.5 run again, longer, after deleting their "
+      "first rows (above a target; the sizing is explained in the script). Those draw the collision directions in batches from the replica's stream, so they use "
+      "the random numbers in another order than the loops of earlier records: same algorithm and seeds, "
+      "new independent samples.")
     w("")
     w(END)
     return "\n".join(L)
@@ -420,11 +420,13 @@ def reading(rows):
             dev = [r["eta"] / r["converged"]["eta"] - 1 for _, r in out2]
             neg = sum(x < 0 for x in dev)
             txt += (f" {neg} of these {len(out2)} deviations are negative, {_band([-x for x in dev])} below the "
-                    "converged value: at N = 1000 η* carries the finite-N bias b/N measured below (b ≈ −2 to −3 "
-                    "at α = 0.5, about −0.2 %), which error bars of 0.03–0.1 % resolve; at α = 0.5 the "
-                    "extrapolations N → ∞ agree with the converged value (finite-N sections). At the strongest "
-                    "dissipation the K = 2 → 3 step of the basis is of the same size (see Basis below), so there the "
-                    "deficit mixes the finite-N bias and the basis remainder.")
+                    "converged value: at N = 1000 η* carries the finite-N bias b/N measured below (at α = 0.5 "
+                    "in d = 3 and 2), which error bars of a few 0.01 % resolve; at α = 0.5 the extrapolations "
+                    "N → ∞ agree with the converged value (finite-N sections). At strong dissipation the "
+                    "deficits are larger than that bias and of the size of the K = 2 → 3 step of the basis, "
+                    f"{_band([abs(r['basis_check']['3']['eta'] / r['basis_check']['2']['eta'] - 1) for _, r in out2])} "
+                    "at these points (Basis below; the basis converges from below), so there the deficit mixes "
+                    "the finite-N bias and the remainder of the K = 3 basis.")
         w(txt)
     w("")
     w("**Targets not met, and what would meet them.** The error bars fall as (run length)^(−1/2) "
@@ -538,8 +540,11 @@ def finite_n_text(nrows, rows):
               f"{fmt_z((g['eta'] - conv) / g['eta_err'])} σ from the converged value; the fit predicts "
               f"{a + b / 1000:.4f} at N = 1000. Over the {len(zs)} inelastic grid points the mean of "
               f"(η* − converged)/σ is {np.mean(zs):+.2f}; a bias b/N with this b is "
-              f"{b / 1000 / g['eta_err']:+.2f} σ at N = 1000 (error bar of this point): the grid's excess of "
-              "negative η* deviations is of the size of this finite-N bias.")
+              f"{b / 1000 / g['eta_err']:+.2f} σ at N = 1000 (error bar of this point)"
+              + (": the grid's excess of negative η* deviations is of the size of this finite-N bias."
+                 if abs(np.mean(zs) - b / 1000 / g["eta_err"]) <= 1.0 else
+                 ": the grid's excess of negative η* deviations is larger than this finite-N bias; it comes from "
+                 "the strongly dissipative points, where the remainder of the K = 3 basis adds to it (above)."))
     w("")
     w("![eta* against 1/N](figures/validation_transport_finite_n.png)")
     return "\n".join(L)
