@@ -114,12 +114,23 @@ def test_page_renders_from_results(quick_results, tmp_path_factory):
 
 @pytest.mark.slow
 def test_run_all_quick(tmp_path):
+    """The driver end to end (scripts in subprocesses with their profiles, page written) on two
+    cheap scripts; every script's own --quick run and the page rendered from all of them are the
+    tests above, so the driver need not run them all again."""
     out = tmp_path / "perf.md"
     env = dict(os.environ, PYTHONPATH=REPO + os.pathsep + os.environ.get("PYTHONPATH", ""))
     proc = subprocess.run([sys.executable, os.path.join(BENCH, "run_all.py"), "--quick", "--no-dsmc",
-                           "--output", str(out)], capture_output=True, text=True, env=env, cwd=REPO, timeout=900)
+                           "--only", "bench_startup.py,bench_engine.py", "--output", str(out)],
+                          capture_output=True, text=True, env=env, cwd=REPO, timeout=900)
     assert proc.returncode == 0, proc.stdout + proc.stderr
-    assert out.read_text(encoding="utf-8").startswith("# Performance")
+    page = out.read_text(encoding="utf-8")
+    assert page.startswith("# Performance")
+    sections = page.split("\n## ")
+    engine = next(s for s in sections if s.startswith("Engine and HCS"))
+    startup = next(s for s in sections if s.startswith("Start-up"))
+    radial = next(s for s in sections if s.startswith("Sonine-free radial solver"))
+    assert "median" in engine.lower() and "cli" in startup.lower()
+    assert "Not run." in radial  # a script left out is said to be left out, not silently dropped
 
 
 def test_allocator_diagnostic_reports_user_system_and_faults():

@@ -281,15 +281,24 @@ def test_simultaneous_scheme_step_error_is_linear():
     assert abs(vals[-1] - exact.a2) > 3 * math.hypot(errs[-1], exact.a2_err)
 
 
+@pytest.fixture(scope="module")
+def literal_chain_a2():
+    """a2 of six literal one-by-one chains (reference_chain), N = 200, alpha = 0.3, d = 3.
+
+    About 25 s of pure Python, computed once for both backends below.
+    """
+    return np.array([reference_chain(0.3, 200, 400, 5, seed=s) for s in range(6)])
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("backend", ["numpy", "numba"])
-def test_rounds_equal_literal_one_by_one_chain(backend):
+def test_rounds_equal_literal_one_by_one_chain(backend, literal_chain_a2):
     # Reference: reference_chain above (independent plain-Python implementation of the chain).
     # Same N = 200 (so the same finite-N bias), alpha = 0.3, d = 3. Both backends: the numpy
     # rounds and the compiled loop.
     if backend == "numba":
         pytest.importorskip("numba")
-    ref = np.array([reference_chain(0.3, 200, 400, 5, seed=s) for s in range(6)])  # ~25 s of pure Python
+    ref = literal_chain_a2
     r = dsmc.hcs(0.3, dim=3, particles=200, collisions=800, replicas=64, burn_in=5, seed=99, backend=backend)
     ref_err = ref.std(ddof=1) / math.sqrt(ref.size)
     assert abs(r.a2 - ref.mean()) < 3.5 * math.hypot(ref_err, r.a2_err), (r.a2, r.a2_err, ref.mean(), ref_err)
