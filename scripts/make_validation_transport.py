@@ -64,14 +64,21 @@ FINITE_N = dict(alpha=0.5, dim=3, particles=(250, 1000, 4000, 16000), particle_c
 #: further runs (series, d, alpha, N, collisions per particle, replicas, seed): the finite-N check of
 #: eta* in 2D at equal collisions per replica as the grid (N x collisions = 3e7), and four times the
 #: grid's run at alpha = 0.5 (error bars should halve), short runs at alpha = 1 (the run_too_short flag), and
-#: the 2D long run again with basis K = 4 (same seed: same trajectory, so K = 3 vs 4 is free of noise)
+#: the 2D long run again with basis K = 4 (same seed: same trajectory, so K = 3 vs 4 is free of noise);
+#: at strong dissipation, where kappa* and mu* fall short of the converged values by a few sigma: the
+#: grid points d = 3 alpha = 0.1, 0.0 and d = 2 alpha = 0.2 again with K = 4 (their seeds and settings:
+#: the same trajectories, so the K = 3 -> 4 step is free of noise), and d = 3 alpha = 0.1 at N = 250 and
+#: 4000 with equal collisions per replica as its grid point (N x collisions = 2.4e8): the finite-N part
 EXTRA = [("finite-N", 2, 1.0, 250, 120000, 16, 300), ("finite-N", 2, 1.0, 4000, 7500, 16, 301),
          ("finite-N", 2, 0.5, 250, 120000, 16, 302), ("finite-N", 2, 0.5, 4000, 7500, 16, 303),
          ("long", 3, 0.5, 1000, 120000, 16, 304), ("long", 2, 0.5, 1000, 120000, 16, 305),
          ("short", 3, 1.0, 1000, 20, 256, 306), ("short", 3, 1.0, 1000, 50, 256, 307),
          ("short", 3, 1.0, 1000, 100, 256, 308), ("short", 3, 1.0, 1000, 300, 256, 309),
          ("short", 3, 1.0, 1000, 300, 16, 310),
-         ("basis-4", 2, 0.5, 1000, 120000, 16, 305, 4)]
+         ("basis-4", 2, 0.5, 1000, 120000, 16, 305, 4),
+         ("basis-4", 3, 0.1, 1000, 240000, 16, 2033, 4), ("basis-4", 3, 0.0, 1000, 620000, 16, 2034, 4),
+         ("basis-4", 2, 0.2, 1000, 470000, 16, 2043, 4),
+         ("finite-N", 3, 0.1, 250, 960000, 16, 311), ("finite-N", 3, 0.1, 4000, 60000, 16, 312)]
 TARGET = {"eta": 0.01, "kappa": 0.01, "mu": 0.03}          # relative error bars required
 PA = {"eta": 1.016034, "kappa": 1.025218}                   # Pekeris & Alterman (1957), alpha = 1, d = 3
 COEFFS = ("eta", "kappa", "mu")
@@ -233,11 +240,11 @@ def f4(x):
     return "0.0000" if t == "-0.0000" else t
 
 
-def fit_finite_n(rows):
-    """Weighted least squares eta = a + b/N; returns a, da, b, db, chi2, dof."""
+def fit_finite_n(rows, key="eta"):
+    """Weighted least squares value = a + b/N of the coefficient ``key``; returns a, da, b, db, chi2, dof."""
     n = np.array([r["particles"] for r in rows], float)
-    y = np.array([r["eta"] for r in rows])
-    e = np.array([r["eta_err"] for r in rows])
+    y = np.array([r[key] for r in rows])
+    e = np.array([r[key + "_err"] for r in rows])
     A = np.vstack([np.ones_like(n), 1.0 / n]).T / e[:, None]
     cov = np.linalg.inv(A.T @ A)
     p = cov @ A.T @ (y / e)
@@ -336,9 +343,9 @@ def render(rows, nrows, xrows=()):
         w(f"| {int(r['dim'])} | {r['alpha']} | {r['a2']:.4f} ± {r['a2_err']:.4f} | {f4(r['converged']['a2'])} | "
           f"{r['zeta']:.4f} ± {r['zeta_err']:.5f} | {r['converged']['zeta']:.4f} | {r.get('cpu_time') or 0:.0f} |")
     w("")
-    w(reading(rows))
+    w(reading(rows, xrows))
     w("")
-    w(finite_n_text(nrows, rows))
+    w(finite_n_text(nrows, rows, xrows))
     w("")
     w(extra_text(xrows, rows, nrows))
     w("")
@@ -364,11 +371,12 @@ def render(rows, nrows, xrows=()):
     return "\n".join(L)
 
 
-def _band(vals):
-    return f"{min(vals):.1%}–{max(vals):.1%}" if len(vals) > 1 else f"{vals[0]:.1%}"
+def _band(vals, digits=1):
+    lo, hi = f"{min(vals):.{digits}%}", f"{max(vals):.{digits}%}"
+    return f"{lo}–{hi}" if lo != hi else lo
 
 
-def reading(rows):
+def reading(rows, xrows=()):
     L = []
     w = L.append
     el = next(r for r in rows if int(r["dim"]) == 3 and r["alpha"] == 1.0)
@@ -422,11 +430,9 @@ def reading(rows):
             txt += (f" {neg} of these {len(out2)} deviations are negative, {_band([-x for x in dev])} below the "
                     "converged value: at N = 1000 η* carries the finite-N bias b/N measured below (at α = 0.5 "
                     "in d = 3 and 2), which error bars of a few 0.01 % resolve; at α = 0.5 the extrapolations "
-                    "N → ∞ agree with the converged value (finite-N sections). At strong dissipation the "
-                    "deficits are larger than that bias and of the size of the K = 2 → 3 step of the basis, "
-                    f"{_band([abs(r['basis_check']['3']['eta'] / r['basis_check']['2']['eta'] - 1) for _, r in out2])} "
-                    "at these points (Basis below; the basis converges from below), so there the deficit mixes "
-                    "the finite-N bias and the remainder of the K = 3 basis.")
+                    "N → ∞ agree with the converged value (finite-N sections).")
+        if out2 and (c == "eta" or any(r["alpha"] <= 0.2 for _, r in out2)):
+            txt += strong_text(xrows, rows, c)
         w(txt)
     w("")
     w("**Targets not met, and what would meet them.** The error bars fall as (run length)^(−1/2) "
@@ -493,11 +499,106 @@ def _kappa_mean_text(d, runs):
     return f"d = {d}: {m:+.2%} ± {e:.2%} ({fmt_z(m / e)} σ, {len(runs)} runs)"
 
 
+def _finite_n_fit_text(pts, c):
+    """Coefficient c of a finite-N series (same d, alpha): the values, the fit a + b/N and a against the converged value."""
+    conv = pts[0]["converged"][c]
+    A, dA, B, dB, chi2, dof = fit_finite_n(pts, c)
+    return (f"{SYM[c]} at N = " + ", ".join(f"{int(r['particles'])}: {r[c]:.4f} ± {r[c + '_err']:.4f}"
+                                          for r in sorted(pts, key=lambda r: r["particles"]))
+            + f"; fit a + b/N: a = {A:.4f} ± {dA:.4f}, b = {B:.1f} ± {dB:.1f}, χ² = {chi2:.1f} ({dof} d.o.f.); "
+            f"converged {conv:.4f}, a − converged = {fmt_z((A - conv) / dA)} σ ({A / conv - 1:+.1%}); "
+            f"b/N at N = 1000 is {B / 1000 / conv:+.2%} of {SYM[c]}.")
+
+
+def strong_finite_n(xrows, rows, amax=0.2):
+    """{(d, alpha): {c: (a, da, b, db, converged)}} of the finite-N series at alpha <= amax (grid point included)."""
+    grid = {(int(r["dim"]), r["alpha"]): r for r in rows}
+    out = {}
+    for d, a in sorted({(int(r["dim"]), r["alpha"]) for r in xrows if r["series"] == "finite-N" and r["alpha"] <= amax}):
+        pts = [r for r in xrows if r["series"] == "finite-N" and int(r["dim"]) == d and r["alpha"] == a]
+        pts += [grid[(d, a)]] if (d, a) in grid else []
+        if len(pts) >= 3:
+            out[(d, a)] = {c: fit_finite_n(pts, c)[:4] + (pts[0]["converged"][c],) for c in COEFFS}
+    return out
+
+
+def basis_steps(xrows, c, k=4):
+    """Relative K = k-1 -> k steps of coefficient c in the basis-4 reruns at alpha <= 0.2."""
+    return [r["basis_check"][str(k)][c] / r["basis_check"][str(k - 1)][c] - 1 for r in xrows
+            if r["series"] == "basis-4" and r["alpha"] <= 0.2]
+
+
+def strong_text(xrows, rows, c):
+    """What the finite-N series and the K = 4 reruns at strong dissipation say about the deficits of c."""
+    fits = strong_finite_n(xrows, rows)
+    steps = basis_steps(xrows, c)
+    if not fits or not steps:
+        return ""
+    reruns = {(int(r["dim"]), r["alpha"]): r for r in xrows if r["series"] == "basis-4"}
+    shrink = [s3 / s4 for s3, s4 in zip(basis_steps(xrows, c, 3), steps)]
+    parts, agree, rel = [], True, []
+    for (d, a), f in fits.items():
+        A, dA, B, dB, conv = f[c]
+        txt = (f"at d = {d}, α = {a} the N series (N = 250, 1000, 4000 at equal collisions; further runs) gives "
+               f"b = {B:.1f} ± {dB:.1f}, {B / 1000 / conv:+.2%} at N = 1000, and extrapolates (K = 3) to "
+               f"{A:.4f} ± {dA:.4f}, {fmt_z((A - conv) / dA)} σ from the converged value")
+        z = (A - conv) / dA
+        r4 = reruns.get((d, a))
+        if r4 is not None:
+            step = r4["basis_check"]["4"][c] / r4["basis_check"]["3"][c] - 1
+            z = (A * (1 + step) - conv) / dA
+            txt += f", {fmt_z(z)} σ with the K = 3 → 4 step of this point ({step:+.2%}) added"
+        agree = agree and abs(z) <= 2
+        rel.append(dA / conv)
+        parts.append(txt)
+    return (" At strong dissipation " + "; ".join(parts) + f". K = 3 → 4 on the same trajectories moves {SYM[c]} by "
+            f"{_band([abs(x) for x in steps], 2)} at the α ≤ 0.2 reruns (Strong dissipation, below), "
+            f"{_band_x(shrink)} times less than K = 2 → 3. "
+            + ("So the finite-N bias, which grows with the dissipation, and the remainder of the K = 3 basis "
+               "account for the deficit within the error bars, and the extrapolation confirms the converged value "
+               f"to within its error bar ({_band(rel)}); only this one point has been extrapolated in N."
+               if agree else
+               "Finite N and the basis together do not reach the converged value: the deficit is not explained."))
+
+
+def _strong_dissipation_text(xrows, rows):
+    """What the kappa*, mu* deficits of the strongly dissipative grid points are made of: the K = 3 -> 4 step
+    of the same trajectory (basis-4 reruns of grid points) and the finite-N series at the same point."""
+    grid = {(int(r["dim"]), r["alpha"], int(r["seed"])): r for r in rows}
+    twins = [(r4, grid[(int(r4["dim"]), r4["alpha"], int(r4["seed"]))]) for r4 in xrows
+             if r4["series"] == "basis-4" and (int(r4["dim"]), r4["alpha"], int(r4["seed"])) in grid]
+    if not twins:
+        return ""
+    same = all(r4["a2"] == g["a2"] and r4["zeta"] == g["zeta"] for r4, g in twins)
+    moved = [f"{SYM[c]} at d = {int(g['dim'])}, α = {g['alpha']}: {r4['window_' + c]:.1f} instead of "
+             f"{g['window_' + c]:.1f}" for r4, g in twins for c in COEFFS if r4["window_" + c] != g["window_" + c]]
+    out = ["**Strong dissipation: the basis remainder.** The grid points rerun with K = 4 (same seed"
+           + (": the same trajectory, a2 and ζ* equal the grid's to the last bit" if same else "") + "). The "
+           "K = 1, 2, 3, 4 values are those of the rerun, all at the rerun's integration window, so the steps between "
+           "them are free of noise; "
+           + ("the window is found from the K = 4 integrand, which moves it for " + "; ".join(moved)
+              + " (there the K = 3 value differs from the grid's by that window shift). " if moved else
+              "the windows are the grid's, so the K = 3 values are the grid's. ")
+           + "Deficit = (K = 3 value − converged) in % and in σ of the grid point; step = value at K / value at "
+           "K − 1, minus 1; left = (K = 4 value − converged)/σ.", "",
+           "| d | α | coefficient | K = 1, 2, 3, 4 | converged | deficit (K = 3) | step 3 → 4 | step 2 → 3 | left (K = 4) |",
+           "|---|---|---|---|---|---|---|---|---|"]
+    for r4, g in sorted(twins, key=lambda t: (-int(t[0]["dim"]), -t[0]["alpha"])):
+        bc = r4["basis_check"]
+        for c in COEFFS:
+            conv, sig = g["converged"][c], g[c + "_err"]
+            k3, k4, k2 = bc["3"][c], bc["4"][c], bc["2"][c]
+            out.append(f"| {int(g['dim'])} | {g['alpha']} | {SYM[c]} | " + ", ".join(f"{bc[k][c]:.4f}" for k in sorted(bc))
+                       + f" | {conv:.4f} | {k3 / conv - 1:+.2%} ({fmt_z((k3 - conv) / sig)} σ) | {k4 / k3 - 1:+.2%} | "
+                       f"{k3 / k2 - 1:+.2%} | {fmt_z((k4 - conv) / sig)} |")
+    return "\n".join(out)
+
+
 def _band_x(vals):
     return f"{min(vals):.2f}–{max(vals):.2f}"
 
 
-def finite_n_text(nrows, rows):
+def finite_n_text(nrows, rows, xrows=()):
     L = []
     w = L.append
     w("### Finite-N bias of η* at α = 0.5, d = 3")
@@ -544,7 +645,9 @@ def finite_n_text(nrows, rows):
               + (": the grid's excess of negative η* deviations is of the size of this finite-N bias."
                  if abs(np.mean(zs) - b / 1000 / g["eta_err"]) <= 1.0 else
                  ": the grid's excess of negative η* deviations is larger than this finite-N bias; it comes from "
-                 "the strongly dissipative points, where the remainder of the K = 3 basis adds to it (above)."))
+                 "the strongly dissipative points, where the bias is larger"
+                 + "".join(f" (b = {f['eta'][2]:.1f} ± {f['eta'][3]:.1f} at d = {d}, α = {a}; further runs)"
+                           for (d, a), f in strong_finite_n(xrows, rows).items()) + "."))
     w("")
     w("![eta* against 1/N](figures/validation_transport_finite_n.png)")
     return "\n".join(L)
@@ -554,16 +657,18 @@ def extra_text(xrows, rows, nrows=()):
     b3 = fit_finite_n(nrows)[2] if len(nrows) >= 3 else None
     L = []
     w = L.append
-    w("### Further runs: finite N in 2D, and a second run at α = 0.5")
+    w("### Further runs: finite N, a second run at α = 0.5, and the basis at strong dissipation")
     w("")
     if not xrows:
         w(f"(not run yet: `{RUN_X_CMD}`)")
         return "\n".join(L)
     grid = {(int(r["dim"]), r["alpha"]): r for r in rows}
-    w("Same settings as the grid except N, the collisions per particle and the seed; z against the converged "
-      "value (PA for d = 3 at α = 1 does not occur here). \"finite-N\": equal collisions per replica as a "
-      "grid point of 30000 collisions per particle (N × collisions = 3·10⁷); \"long\": 120000 collisions per "
-      "particle, an independent second run of the grid point (other seed).")
+    w("Same settings as the grid except N, the collisions per particle, the seed or the basis; z against the "
+      "converged value (PA for d = 3 at α = 1 does not occur here). \"finite-N\": equal collisions per replica "
+      "as the grid point at N = 1000 (N × collisions per particle: 3·10⁷ at α ≥ 0.5, 2.4·10⁸ at d = 3, α = 0.1); "
+      "\"long\": 120000 collisions per particle, an independent second run of the grid point (other seed); "
+      "\"basis-4\": a run again with the time-origin basis K = 4 and the seed of the long run or grid point "
+      "it repeats (the same trajectory).")
     w("")
     w("| series | d | α | N | collisions per particle | seed | η* | z | κ* | z | μ* | z | run_too_short |")
     w("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
@@ -590,7 +695,8 @@ def extra_text(xrows, rows, nrows=()):
               f"{chi2:.1f} ({dof} d.o.f.); converged {conv:.4f}, a − converged = {fmt_z((A - conv) / dA)} σ."
               + (f" With b fixed to the d = 3, α = 0.5 value ({b3:.1f}), converged + b/N is "
                  + ", ".join(f"{conv + b3 / r['particles']:.4f} ({fmt_z((r['eta'] - conv - b3 / r['particles']) / r['eta_err'])} σ)"
-                             for r in sorted(pts, key=lambda r: r["particles"])) + " at these N." if b3 is not None else ""))
+                             for r in sorted(pts, key=lambda r: r["particles"])) + " at these N." if b3 is not None else "")
+              + " " + _finite_n_fit_text(pts, "kappa") + (" " + _finite_n_fit_text(pts, "mu") if a < 1 else ""))
     for r in xrows:
         if r["series"] != "long" or (int(r["dim"]), r["alpha"]) not in grid:
             continue
@@ -609,8 +715,10 @@ def extra_text(xrows, rows, nrows=()):
           f"({fmt_z((r['window_scan']['3']['kappa']['value'] - r['converged']['kappa']) / r['window_scan']['3']['kappa']['err'])} σ), "
           f"and K = 2 → 3 changes it by {r['basis_check']['3']['kappa'] / r['basis_check']['2']['kappa'] - 1:+.1%}.")
     for r4 in [r for r in xrows if r["series"] == "basis-4"]:
-        twin = next((r for r in xrows if r["series"] == "long" and r["seed"] == r4["seed"]
-                     and int(r["dim"]) == int(r4["dim"])), None)
+        twin = next((r for r in list(xrows) + list(rows) if r.get("series") in ("long", None)
+                     and r["seed"] == r4["seed"] and int(r["dim"]) == int(r4["dim"]) and r["alpha"] == r4["alpha"]), None)
+        if twin is not None and twin.get("series") is None:
+            continue  # a rerun of a grid point: in the strong-dissipation table below
         bc = r4["basis_check"]
         same = twin is not None and abs(bc["3"]["kappa"] - twin["kappa"]) < 1e-12
         w(f"- basis K = 4, d = {int(r4['dim'])}, α = {r4['alpha']} (the long run's seed"
@@ -619,9 +727,13 @@ def extra_text(xrows, rows, nrows=()):
           + ", ".join(f"{bc[k]['kappa']:.4f}" for k in sorted(bc)) + f" (converged {r4['converged']['kappa']:.4f}); "
           f"η* = " + ", ".join(f"{bc[k]['eta']:.4f}" for k in sorted(bc))
           + f" (converged {r4['converged']['eta']:.4f}).")
+    strong = _strong_dissipation_text(xrows, rows)
+    if strong:
+        w("")
+        w(strong)
     longs = [r for r in xrows if r["series"] == "long"]
     if longs:
-        r4 = next((r for r in xrows if r["series"] == "basis-4"), None)
+        r4 = next((r for r in xrows if r["series"] == "basis-4" and r["alpha"] == 0.5), None)
         step = (f"the K = 4 rerun of the 2D run (same trajectory) moves κ* by only "
                 f"{r4['basis_check']['4']['kappa'] / r4['basis_check']['3']['kappa'] - 1:+.2%}, so the basis "
                 "remainder is excluded; " if r4 is not None else "the last basis step is smaller than the deficit; ")

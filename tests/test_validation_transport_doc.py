@@ -21,6 +21,7 @@ REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 DOC = os.path.join(REPO, "docs", "validation.md")
 DATA = os.path.join(REPO, "docs", "data", "validation_transport.jsonl")
 DATA_N = os.path.join(REPO, "docs", "data", "validation_transport_finite_n.jsonl")
+DATA_X = os.path.join(REPO, "docs", "data", "validation_transport_extra.jsonl")
 PA = {"eta": 1.016034, "kappa": 1.025218}
 SYM = {"η*": "eta", "κ*": "kappa", "μ*": "mu"}
 ALPHAS = (1.0, 0.9, 0.8, 0.7, 0.6, 0.5, 0.4, 0.3, 0.2, 0.1, 0.0)
@@ -106,6 +107,36 @@ def test_finite_n_fit_is_the_recorded_data():
     m = re.search(r"\*\*a = ([0-9.]+) ± ([0-9.]+)\*\*", _section())
     assert m, "fit result not rendered"
     assert float(m.group(1)) == round(a, 4) and float(m.group(2)) == round(math.sqrt(cov[0, 0]), 4)
+
+
+def test_strong_dissipation_basis_table_is_the_recorded_data():
+    """The K = 4 reruns of grid points: the same trajectory (their K = 3 values are the grid's), and the
+    rendered deficit, basis steps and remainder recomputed from the JSON and the converged solver."""
+    grid = {(int(r["dim"]), r["alpha"], int(r["seed"])): r for r in _rows(DATA)}
+    reruns = [r for r in _rows(DATA_X) if r["series"] == "basis-4"
+              and (int(r["dim"]), r["alpha"], int(r["seed"])) in grid]
+    assert len(reruns) >= 3
+    part = _section().split("**Strong dissipation: the basis remainder.**", 1)[1].split("\n\n", 2)[1]
+    table = {}
+    for line in part.splitlines()[2:]:
+        cells = [c.strip() for c in line.strip().strip("|").split("|")]
+        table[(int(cells[0]), float(cells[1]), SYM[cells[2]])] = cells
+    for r4 in reruns:
+        g = grid[(int(r4["dim"]), r4["alpha"], int(r4["seed"]))]
+        bc = r4["basis_check"]
+        assert (r4["a2"], r4["zeta"]) == (g["a2"], g["zeta"])  # the same trajectory
+        for c in ("eta", "kappa", "mu"):
+            if r4["window_" + c] == g["window_" + c]:       # the same analysis: the grid's K = 3 value
+                assert abs(bc["3"][c] - g[c]) <= 1e-12 * abs(g[c]), (r4["dim"], r4["alpha"], c)
+            conv = float(getattr(gt.transport(r4["alpha"], int(r4["dim"])), c))
+            cells = table[(int(r4["dim"]), r4["alpha"], c)]
+            assert [float(x) for x in cells[3].split(",")] == [round(bc[k][c], 4) for k in ("1", "2", "3", "4")]
+            assert float(cells[4]) == pytest.approx(conv, abs=6e-5)
+            dev, z = re.match(r"([+-][0-9.]+)% \(([+-][0-9.]+) σ\)", cells[5]).groups()
+            assert float(dev) == pytest.approx(100 * (bc["3"][c] / conv - 1), abs=0.0051)
+            assert float(z) == pytest.approx((bc["3"][c] - conv) / g[c + "_err"], abs=0.051)
+            assert float(cells[6].rstrip("%")) == pytest.approx(100 * (bc["4"][c] / bc["3"][c] - 1), abs=0.0051)
+            assert float(cells[8]) == pytest.approx((bc["4"][c] - conv) / g[c + "_err"], abs=0.051)
 
 
 def test_no_link_to_the_removed_draft():
