@@ -19,13 +19,17 @@ Usage::
 
     python scripts/make_validation_transport.py --run [--workers 1]           # grid, about an hour of one core
     python scripts/make_validation_transport.py --run-finite-n [--workers 1]  # N series, about 4 min of one core
+    python scripts/make_validation_transport.py --run-extra [--workers 2]     # further runs, about 30 min of two cores
     python scripts/make_validation_transport.py                               # render from the JSON files
 
 ``--run`` (and ``--run-finite-n``, ``--run-extra``) add only the points missing from their JSON file.
 ``--from-npz DIR`` rebuilds the grid JSON from accumulators saved by
 ``benchmarks/bench_dsmc.py --green-kubo --gk-save-dir DIR`` with the same settings and seeds
 (the analysis is deterministic: the same numbers as ``--run``). Seeds are fixed (grid: 2024 +
-point index in GRID order; N series: 77 + index), so every run reproduces its numbers exactly.
+point index in GRID order; N series: 77 + index), so every run reproduces its numbers: exactly with
+the kernels that recorded them, and to rounding with later ones that sum in another order (the
+folds and lag products of the Green-Kubo loop since the recording: values to 1e-15, error bars to
+1e-12 relative, checked on three grid points).
 """
 import argparse
 import glob

@@ -287,6 +287,32 @@ def test_kernel_reductions_against_numpy():
         np.testing.assert_allclose([t1, t2, t3], [x.sum(), (x ** 2).sum(), (x ** 3).sum()], rtol=1e-13)
 
 
+@pytest.mark.parametrize("K", [1, 3])
+@pytest.mark.parametrize("dim", [2, 3])
+def test_lag_products_against_numpy(dim, K):
+    """The correlation update of one sample against numpy on random input: row 2k (tensor) gets
+    sum_c a[q] ring2[q, u:u + top_tensor] over the tensor components q of block k, row 2k + 1 the same
+    over its vector components up to top_vector, nothing beyond.  Catches a component summed into
+    the wrong row, a wrong block offset, lag shift or lag range."""
+    pytest.importorskip("numba")
+    from granular_transport.dsmc import gk_kernels
+    rng = np.random.default_rng(10 * dim + K)
+    nt = 3 if dim == 2 else 6
+    L, u = 23, 7
+    Q = K * (nt + dim)
+    ring2, a = rng.standard_normal((Q, 2 * L)), rng.standard_normal(Q)
+    prod0 = rng.standard_normal((2 * K, L))
+    tops = np.array([11, 19])
+    prod = prod0.copy()
+    gk_kernels._lag_products(prod, ring2, a, K, dim, u, tops)
+    want = prod0.copy()
+    for k in range(K):
+        q = k * (nt + dim)
+        for row, comps, top in ((2 * k, range(q, q + nt), tops[0]), (2 * k + 1, range(q + nt, q + nt + dim), tops[1])):
+            want[row, :top] += sum(a[c] * ring2[c, u:u + top] for c in comps)
+    np.testing.assert_allclose(prod, want, rtol=1e-13, atol=1e-13)
+
+
 def test_green_kubo_sector_lags_change_nothing_but_the_cost():
     """eta*'s correlations are kept to 12/(its first-Sonine rate), shorter than kappa*'s and mu*'s.
 
