@@ -1,7 +1,8 @@
 """Collision rates of the compiled DSMC kernels of this checkout against another one, in one session.
 
 Runs, in alternating fresh processes (``--rounds`` times each), the same two calls in both checkouts,
-on one thread, and reports collisions per CPU second (medians over the rounds) and their ratio
+on one thread, and reports collisions per CPU second (medians over the rounds, and the best round: the
+figure least affected by other jobs on a shared machine) and their ratios
 new / old:
 
 - ``dsmc.hcs(0.5, dim, particles=10000, replicas=2, collisions=100, burn_in=2, backend="numba")``
@@ -68,11 +69,14 @@ def main(argv=None):
             runs[name].append(measure(path))
             print(f"round {k + 1} {name}: " + ", ".join(f"{key} {v:.3g}" for key, v in runs[name][-1].items()),
                   flush=True)
-    print("\n| measurement | old [collisions per CPU s] | new | new / old |\n|---|---|---|---|")
+    print("\n| measurement | old [collisions per CPU s] | new | new / old | best old | best new | best new / best old |"
+          "\n|---|---|---|---|---|---|---|")
     for key in runs["new"][0]:
         o = statistics.median(r[key] for r in runs["old"])
         n = statistics.median(r[key] for r in runs["new"])
-        print(f"| {key} | {o:.3g} | {n:.3g} | {n / o:.2f} |")
+        bo = max(r[key] for r in runs["old"])
+        bn = max(r[key] for r in runs["new"])
+        print(f"| {key} | {o:.3g} | {n:.3g} | {n / o:.2f} | {bo:.3g} | {bn:.3g} | {bn / bo:.2f} |")
     return 0
 
 

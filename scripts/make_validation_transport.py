@@ -28,8 +28,8 @@ Usage::
 (the analysis is deterministic: the same numbers as ``--run``). Seeds are fixed (grid: 2024 +
 point index in GRID order; N series: 77 + index), so every run reproduces its numbers: exactly with
 the kernels that recorded them, and to rounding with later ones that sum in another order (the
-folds and lag products of the Green-Kubo loop since the recording: values to 1e-15, error bars to
-1e-12 relative, checked on three grid points).
+fold of the Green-Kubo loop since the recording: values to 1e-15, error bars to 1e-12 relative,
+checked on three grid points).
 """
 import argparse
 import glob

@@ -303,8 +303,10 @@ def test_lag_products_against_numpy(dim, K):
     ring2, a = rng.standard_normal((Q, 2 * L)), rng.standard_normal(Q)
     prod0 = rng.standard_normal((2 * K, L))
     tops = np.array([11, 19])
+    # output row of each component: block k = [tensor components -> row 2k, vector components -> row 2k + 1]
+    row = np.array([2 * k + (c >= nt) for k in range(K) for c in range(nt + dim)], np.int64)
     prod = prod0.copy()
-    gk_kernels._lag_products(prod, ring2, a, K, dim, u, tops)
+    gk_kernels._lag_products(prod, ring2, a, row, u, tops)
     want = prod0.copy()
     for k in range(K):
         q = k * (nt + dim)

@@ -179,52 +179,21 @@ def _moments(c2, x0, out, pw):
 _FULL_EVERY = 16
 
 
-@njit(inline="always", cache=True, fastmath=REDUCE)
-def _lag_row(pq, a, ring2, q, nc, u, top):
-    """pq[s] += sum over c < nc (nc = 2, 3 or 6, constant after inlining) of a[q + c] * ring2[q + c, u + s], s < top."""
-    r0 = ring2[q, u:u + top]
-    r1 = ring2[q + 1, u:u + top]
-    a0 = a[q]
-    a1 = a[q + 1]
-    if nc == 2:
-        for s in range(top):
-            pq[s] += a0 * r0[s] + a1 * r1[s]
-        return
-    r2 = ring2[q + 2, u:u + top]
-    a2 = a[q + 2]
-    if nc == 3:
-        for s in range(top):
-            pq[s] += a0 * r0[s] + a1 * r1[s] + a2 * r2[s]
-        return
-    r3 = ring2[q + 3, u:u + top]
-    r4 = ring2[q + 4, u:u + top]
-    r5 = ring2[q + 5, u:u + top]
-    a3 = a[q + 3]
-    a4 = a[q + 4]
-    a5 = a[q + 5]
-    for s in range(top):
-        pq[s] += (a0 * r0[s] + a1 * r1[s] + a2 * r2[s]) + (a3 * r3[s] + a4 * r4[s] + a5 * r5[s])
+@njit(cache=True)
+def _lag_products(prod, ring2, a, row, u, tops):
+    """prod[row[q], s] += a[q] * ring2[q, u + s] for s < tops[row[q] % 2] (column u + s of ring2: the sample s steps back).
 
-
-@njit(cache=True, fastmath=REDUCE)
-def _lag_products(prod, ring2, a, K, d, u, tops):
-    """prod[2k, s] += sum_c a[q] * ring2[q, u + s] over the tensor components q of block k, s < tops[0], and
-    prod[2k + 1, s] the same over its vector components, s < tops[1] (column u + s of ring2: the sample s steps back).
-
-    Block k of ``a`` and ``ring2`` holds the tensor then the vector components (see :func:`_gk_replica`).
-    Even rows of ``prod`` are tensor (eta) correlations, odd rows vector (kappa, mu) ones, each kept
-    up to its own longest lag (``tops``).  The components of a row are summed inside one loop over the
-    lags (:func:`_lag_row`), so each output row is loaded and stored once per sample.
+    Even rows of ``prod`` are tensor (eta) correlations, odd rows vector (kappa, mu) ones, each
+    kept up to its own longest lag (``tops``).  Consecutive q share an output row, which stays in
+    the L1 cache while ring2 is streamed once.
     """
-    nt = 3 if d == 2 else 6
-    for k in range(K):
-        q = k * (nt + d)
-        if d == 3:
-            _lag_row(prod[2 * k], a, ring2, q, 6, u, tops[0])
-            _lag_row(prod[2 * k + 1], a, ring2, q + 6, 3, u, tops[1])
-        else:
-            _lag_row(prod[2 * k], a, ring2, q, 3, u, tops[0])
-            _lag_row(prod[2 * k + 1], a, ring2, q + 3, 2, u, tops[1])
+    for q in range(a.shape[0]):
+        top = tops[row[q] % 2]
+        aq = a[q]
+        pq = prod[row[q], :top]
+        rq = ring2[q, u:u + top]
+        for s in range(top):
+            pq[s] += aq * rq[s]
 
 
 @njit(cache=True, fastmath=REDUCE)
@@ -260,6 +229,10 @@ def _gk_replica(v, st, alpha, K, burn_tau, run_tau, dt, renorm_tau, cnt, ctens, 
     ring2 = np.zeros((Q, 2 * L))
     # prod[2k] (tensor) and prod[2k + 1] (vector): the lag sums for basis function k
     prod = np.zeros((2 * K, L))
+    row = np.empty(Q, np.int64)
+    for k in range(K):
+        for c in range(nt + d):
+            row[k * (nt + d) + c] = 2 * k + (1 if c >= nt else 0)
     a = np.zeros(Q)
     # weight of a tensor component in the full contraction D:X (off-diagonal counted twice)
     wt = np.ones(nt)
@@ -378,7 +351,7 @@ def _gk_replica(v, st, alpha, K, burn_tau, run_tau, dt, renorm_tau, cnt, ctens, 
             # correlations <Psi(t) X_k(t - s)> for the lags s that have a time origin
             tops[0] = min(ns + 1, Lt)
             tops[1] = min(ns + 1, Lv)
-            _lag_products(prod, ring2, a, K, d, u, tops)
+            _lag_products(prod, ring2, a, row, u, tops)
             # equal-time matrices (total, self and distinct parts together)
             for pp in range(K):
                 for k in range(K):
