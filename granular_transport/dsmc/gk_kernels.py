@@ -99,6 +99,18 @@ def _basis_sums(m, d, bx, by, bz, nb):
     return (a0, a1, a2, a3, a4, a5, u0, u1, u2)
 
 
+@njit(inline="always", cache=True, fastmath=REDUCE)
+def _basis_sums_at(m, d, bx, by, bz, nb):
+    """:func:`_basis_sums` for a run-time m in 0..3, each branch inlined with m constant (d is constant here)."""
+    if m == 0:
+        return _basis_sums(0, d, bx, by, bz, nb)
+    if m == 1:
+        return _basis_sums(1, d, bx, by, bz, nb)
+    if m == 2:
+        return _basis_sums(2, d, bx, by, bz, nb)
+    return _basis_sums(3, d, bx, by, bz, nb)
+
+
 @njit(cache=True, fastmath=REDUCE)
 def _fold(tot, K, d, bx, by, bz, nb, sign):
     """tot += sign * (sum over the logged velocities (bx, by, bz)[:nb] of every basis column).
@@ -113,23 +125,9 @@ def _fold(tot, K, d, bx, by, bz, nb, sign):
     nt = 3 if d == 2 else 6
     for m in range(K):
         if d == 3:
-            if m == 0:
-                r = _basis_sums(0, 3, bx, by, bz, nb)
-            elif m == 1:
-                r = _basis_sums(1, 3, bx, by, bz, nb)
-            elif m == 2:
-                r = _basis_sums(2, 3, bx, by, bz, nb)
-            else:
-                r = _basis_sums(3, 3, bx, by, bz, nb)
+            r = _basis_sums_at(m, 3, bx, by, bz, nb)
         else:
-            if m == 0:
-                r = _basis_sums(0, 2, bx, by, bz, nb)
-            elif m == 1:
-                r = _basis_sums(1, 2, bx, by, bz, nb)
-            elif m == 2:
-                r = _basis_sums(2, 2, bx, by, bz, nb)
-            else:
-                r = _basis_sums(3, 2, bx, by, bz, nb)
+            r = _basis_sums_at(m, 2, bx, by, bz, nb)
         c = nt * m
         if d == 3:
             tr = (r[0] + r[1] + r[2]) * (1.0 / 3.0)
