@@ -72,7 +72,8 @@ FINITE_N = dict(alpha=0.5, dim=3, particles=(250, 1000, 4000, 16000), particle_c
 #: at strong dissipation, where kappa* and mu* fall short of the converged values by a few sigma: the
 #: grid points d = 3 alpha = 0.1, 0.0 and d = 2 alpha = 0.2 again with K = 4 (their seeds and settings:
 #: the same trajectories, so the K = 3 -> 4 step is free of noise), and d = 3 alpha = 0.1 at N = 250 and
-#: 4000 with equal collisions per replica as its grid point (N x collisions = 2.4e8): the finite-N part
+#: 4000 with equal collisions per replica as its grid point (N x collisions = 2.4e8), and d = 2 alpha = 0.2
+#: the same way (N x collisions = 4.7e8): the finite-N part
 EXTRA = [("finite-N", 2, 1.0, 250, 120000, 16, 300), ("finite-N", 2, 1.0, 4000, 7500, 16, 301),
          ("finite-N", 2, 0.5, 250, 120000, 16, 302), ("finite-N", 2, 0.5, 4000, 7500, 16, 303),
          ("long", 3, 0.5, 1000, 120000, 16, 304), ("long", 2, 0.5, 1000, 120000, 16, 305),
@@ -82,7 +83,8 @@ EXTRA = [("finite-N", 2, 1.0, 250, 120000, 16, 300), ("finite-N", 2, 1.0, 4000, 
          ("basis-4", 2, 0.5, 1000, 120000, 16, 305, 4),
          ("basis-4", 3, 0.1, 1000, 240000, 16, 2033, 4), ("basis-4", 3, 0.0, 1000, 620000, 16, 2034, 4),
          ("basis-4", 2, 0.2, 1000, 470000, 16, 2043, 4),
-         ("finite-N", 3, 0.1, 250, 960000, 16, 311), ("finite-N", 3, 0.1, 4000, 60000, 16, 312)]
+         ("finite-N", 3, 0.1, 250, 960000, 16, 311), ("finite-N", 3, 0.1, 4000, 60000, 16, 312),
+         ("finite-N", 2, 0.2, 250, 1880000, 16, 313), ("finite-N", 2, 0.2, 4000, 117500, 16, 314)]
 TARGET = {"eta": 0.01, "kappa": 0.01, "mu": 0.03}          # relative error bars required
 PA = {"eta": 1.016034, "kappa": 1.025218}                   # Pekeris & Alterman (1957), alpha = 1, d = 3
 COEFFS = ("eta", "kappa", "mu")
@@ -560,7 +562,9 @@ def strong_text(xrows, rows, c):
             f"{_band_x(shrink)} times less than K = 2 → 3. "
             + ("So the finite-N bias, which grows with the dissipation, and the remainder of the K = 3 basis "
                "account for the deficit within the error bars, and the extrapolation confirms the converged value "
-               f"to within its error bar ({_band(rel)}); only this one point has been extrapolated in N."
+               f"to within its error bar ({_band(rel)}); "
+               + ("only this one point has been" if len(fits) == 1 else f"only these {len(fits)} points have been")
+               + " extrapolated in N."
                if agree else
                "Finite N and the basis together do not reach the converged value: the deficit is not explained."))
 
@@ -669,7 +673,8 @@ def extra_text(xrows, rows, nrows=()):
     grid = {(int(r["dim"]), r["alpha"]): r for r in rows}
     w("Same settings as the grid except N, the collisions per particle, the seed or the basis; z against the "
       "converged value (PA for d = 3 at α = 1 does not occur here). \"finite-N\": equal collisions per replica "
-      "as the grid point at N = 1000 (N × collisions per particle: 3·10⁷ at α ≥ 0.5, 2.4·10⁸ at d = 3, α = 0.1); "
+      "as the grid point at N = 1000 (N × collisions per particle: 3·10⁷ at α ≥ 0.5, 2.4·10⁸ at d = 3, α = 0.1, "
+      "4.7·10⁸ at d = 2, α = 0.2); "
       "\"long\": 120000 collisions per particle, an independent second run of the grid point (other seed); "
       "\"basis-4\": a run again with the time-origin basis K = 4 and the seed of the long run or grid point "
       "it repeats (the same trajectory).")
