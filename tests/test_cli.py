@@ -822,3 +822,72 @@ def test_memory_error_is_one_line(monkeypatch, tmp_path):
     _assert_usage_error(status, out, err, "not enough memory for 'table' over 800001 alpha value(s) at HCS order 40",
                         "use fewer alpha values or a lower order")
     assert not target.exists()
+
+
+# --------------------------------------------------------------------------------------------
+# the command line: granular-transport dsmc --transport
+# --------------------------------------------------------------------------------------------
+CLI_RUN = ["dsmc", "--alpha", "0.8", "--dim", "2", "--transport", "--particles", "200", "--collisions", "300",
+           "--replicas", "2", "--seed", "4", "--workers", "1"]
+
+
+def test_cli_transport_is_the_api_run_with_a_progress_bar():
+    """``dsmc --transport`` prints the numbers of dsmc.transport with the same arguments (the same
+    seed: the same chain, so equal to the last bit), their error bars, windows and tails, and shows
+    a progress bar on a terminal; the short run's not-converged warning goes to stderr as one line."""
+    pytest.importorskip("numba")
+    from granular_transport import dsmc
+    tty = TTY()
+    status, out, err = run(CLI_RUN + ["--format", "json"], stderr=tty)
+    assert status == 0, err
+    got = json.loads(out)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", granular_transport.NotConvergedWarning)
+        r = dsmc.transport(0.8, 2, particles=200, collisions=300, replicas=2, seed=4, workers=1)
+    res = got["result"]
+    for c in ("eta", "kappa", "mu", "a2", "zeta"):
+        assert res[c] == getattr(r, c) and res[c + "_err"] == getattr(r, c + "_err"), c
+    assert got["metadata"]["seed"] == 4 and got["metadata"]["method"] == "dsmc-green-kubo"
+    bar = tty.getvalue()
+    assert "\r" in bar and "100.0%" in bar, bar
+    assert all(line.startswith("granular-transport") for line in bar.replace("\r", "\n").splitlines()
+               if "warning" in line)
+    status, text, _ = run(CLI_RUN)
+    assert status == 0
+    for key in ("eta", "eta_err", "kappa", "kappa_err", "mu", "mu_err", "window", "tail"):
+        assert any(line.split()[0].startswith(key) for line in text.splitlines() if line and line[0] != "#"), key
+
+
+@pytest.mark.parametrize("extra,word", [(["--step", "0.1"], "--step"), (["--backend", "numpy"], "--backend"),
+                                        (["--replicas", "1"], "replicas"), (["--particles", "1"], "--particles")])
+def test_cli_transport_bad_input_is_one_line_and_status_2(extra, word):
+    pytest.importorskip("numba")
+    argv = list(CLI_RUN)
+    for flag in ("--replicas", "--particles"):
+        if flag in extra:
+            k = argv.index(flag)
+            del argv[k:k + 2]
+    status, out, err = run(argv + extra)
+    assert status == 2 and out == "", (status, out, err)
+    assert err.count("\n") == 1 and err.startswith("granular-transport") and word in err and "Traceback" not in err, err
+
+
+def test_cli_transport_interrupt_leaves_no_output_file(tmp_path, monkeypatch):
+    """Ctrl-C during the run: status 130, one line, and --output neither created nor touched."""
+    pytest.importorskip("numba")
+    from granular_transport import dsmc
+
+    def interrupted(*args, progress=None, **kw):
+        if progress is not None:
+            progress(0.5)
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(dsmc, "transport", interrupted)
+    new = tmp_path / "new.json"
+    status, out, err = run(CLI_RUN + ["--format", "json", "-o", str(new)])
+    assert (status, out, err) == (130, "", "granular-transport: interrupted\n") and not new.exists()
+    old = tmp_path / "old.json"
+    old.write_text("kept\n")
+    status, _, _ = run(CLI_RUN + ["-o", str(old)])
+    assert status == 130 and old.read_text() == "kept\n"
+    assert os.listdir(tmp_path) == ["old.json"]  # no temporary file left behind either
