@@ -82,6 +82,56 @@ def test_numba_seed_reproducible_and_independent_of_workers():
     assert not np.array_equal(a.replica_a2, c.replica_a2)
 
 
+_CHAIN_RUN = """
+import json, sys, warnings
+import numpy as np
+from granular_transport import dsmc
+warnings.simplefilter("ignore")
+out = {}
+for d in (2, 3):
+    r = dsmc.transport(0.7, d, particles=100, collisions=150, replicas=2, seed=5, basis=2, workers=1)
+    acc = {k: np.asarray(v).tolist() for k, v in r.accumulators.items()}
+    h = dsmc.hcs(0.7, dim=d, particles=100, collisions=30, burn_in=2, seed=5, replicas=2, backend="numba", workers=1)
+    out[d] = dict(gk=acc, a2=np.asarray(h.replica_a2).tolist(), phi=np.asarray(h.speed_phi).tolist(), zeta=h.zeta)
+json.dump(out, sys.stdout)
+"""
+
+
+def _chain_run(cache_dir, interpreted=False):
+    env = dict(os.environ, PYTHONPATH=REPO, NUMBA_CACHE_DIR=str(cache_dir))
+    if interpreted:
+        env["NUMBA_DISABLE_JIT"] = "1"
+    proc = subprocess.run([sys.executable, "-c", _CHAIN_RUN], capture_output=True, text=True, env=env, timeout=600)
+    assert proc.returncode == 0, proc.stderr
+    import json
+    return json.loads(proc.stdout)
+
+
+@pytest.mark.slow
+def test_compiled_chains_do_not_depend_on_how_they_were_compiled(tmp_path):
+    """The same seed gives the same bits whether the kernels were just compiled or loaded from
+    numba's cache, and the collision chain is the one the same code gives run by the Python
+    interpreter (NUMBA_DISABLE_JIT): the arithmetic that feeds the chain (collisions, energy, time
+    step, centring, rescaling) is in a fixed order, with no fused multiply-adds or reassociated
+    sums, whose rounding depends on what the compiler inlines where.  Before this was so, a 2D
+    Green-Kubo run gave another chain (other collision and candidate counts) when its kernel came
+    from the cache."""
+    pytest.importorskip("numba")
+    fresh = _chain_run(tmp_path)
+    assert any(tmp_path.rglob("*.nbi")), "the first run should have written numba's cache"
+    cached = _chain_run(tmp_path)
+    assert fresh == cached
+    literal = _chain_run(tmp_path / "unused", interpreted=True)
+    for d in ("2", "3"):
+        # Green-Kubo chain: samples, collisions, candidates and final time, bit for bit
+        assert np.array_equal(np.asarray(literal[d]["gk"]["info"])[:, :4], np.asarray(fresh[d]["gk"]["info"])[:, :4])
+        for key in ("cnt", "ctens", "cvec", "mtens", "mvec", "scal"):
+            np.testing.assert_allclose(literal[d]["gk"][key], fresh[d]["gk"][key], rtol=1e-9, atol=1e-9)
+        # HCS chain: the per-replica a2 from the same collisions
+        np.testing.assert_allclose(literal[d]["a2"], fresh[d]["a2"], rtol=1e-12, atol=1e-14)
+        np.testing.assert_allclose(literal[d]["phi"], fresh[d]["phi"], rtol=1e-12, atol=1e-14)
+
+
 @pytest.mark.parametrize("dim", [3, 2])
 def test_backends_give_the_same_statistics(dim):
     """Same chain, different random numbers: a2 and zeta* agree within 3 combined standard errors.
@@ -261,7 +311,8 @@ def test_kernel_reductions_against_numpy():
     """The vectorised one-pass reductions of the kernels against numpy on random input.
 
     top2 (the speed bounds: a q2 below the true second speed would clip collisions), with ties;
-    _moments (the one-particle moments of the Green-Kubo normalisation); squares and center.
+    _moments (the one-particle moments of the Green-Kubo normalisation, added to what ``out``
+    holds); squares and center (fixed-order partial sums: remainders of 0 and 1 to 3 particles).
     """
     pytest.importorskip("numba")
     from granular_transport.dsmc import gk_kernels, kernels
@@ -272,15 +323,17 @@ def test_kernel_reductions_against_numpy():
         top = np.sort(c)[::-1]
         assert kernels.top2(c) == (top[0], top[1]), c
     c2 = rng.random(501) * 3.0
-    out = np.zeros(7)
-    gk_kernels._moments(c2.copy(), 1.5, out, np.empty(501))
-    np.testing.assert_allclose(out, [np.mean((c2 / 1.5) ** (m + 1)) for m in range(7)], rtol=1e-13)
-    for dim in (2, 3):
-        v = rng.standard_normal((301, dim)) + 0.3
+    for M in (3, 7, 9):
+        out = np.full(M, 0.25)
+        gk_kernels._moments(c2, 1.5, out)
+        np.testing.assert_allclose(out, [0.25 + np.mean((c2 / 1.5) ** (m + 1)) for m in range(M)], rtol=1e-13)
+    # sizes with and without a remainder to the four partial sums
+    for dim, n in ((2, 301), (3, 301), (2, 8), (3, 7)):
+        v = rng.standard_normal((n, dim)) + 0.3
         w = v.copy()
         kernels.center(w)
         np.testing.assert_allclose(w, v - v.mean(axis=0), rtol=0, atol=1e-14)
-        sq = np.empty(301)
+        sq = np.empty(n)
         t1, t2, t3 = kernels.squares(w, sq)
         x = (w ** 2).sum(axis=1)
         np.testing.assert_allclose(sq, x, rtol=1e-15)
@@ -288,31 +341,25 @@ def test_kernel_reductions_against_numpy():
 
 
 @pytest.mark.parametrize("K", [1, 3])
-@pytest.mark.parametrize("dim", [2, 3])
-def test_lag_products_against_numpy(dim, K):
-    """The correlation update of one sample against numpy on random input: row 2k (tensor) gets
-    sum_c a[q] ring2[q, u:u + top_tensor] over the tensor components q of block k, row 2k + 1 the same
-    over its vector components up to top_vector, nothing beyond.  Catches a component summed into
-    the wrong row, a wrong block offset, lag shift or lag range."""
+@pytest.mark.parametrize("block", [2, 3, 6])
+def test_lag_products_against_numpy(block, K):
+    """The correlation update of one sample of one sector against numpy on random input: output
+    row k gets sum_c a[q] ring[q, u:u + top] over the ``block`` components q = k block + c, and
+    nothing beyond the lag ``top``.  Catches a component summed into the wrong row, a wrong block
+    offset, lag shift or lag range."""
     pytest.importorskip("numba")
     from granular_transport.dsmc import gk_kernels
-    rng = np.random.default_rng(10 * dim + K)
-    nt = 3 if dim == 2 else 6
-    L, u = 23, 7
-    Q = K * (nt + dim)
-    ring2, a = rng.standard_normal((Q, 2 * L)), rng.standard_normal(Q)
-    prod0 = rng.standard_normal((2 * K, L))
-    tops = np.array([11, 19])
-    # output row of each component: block k = [tensor components -> row 2k, vector components -> row 2k + 1]
-    row = np.array([2 * k + (c >= nt) for k in range(K) for c in range(nt + dim)], np.int64)
+    rng = np.random.default_rng(10 * block + K)
+    L, u, top = 23, 7, 13
+    ring, a = rng.standard_normal((K * block, 2 * L)), rng.standard_normal(K * block)
+    prod0 = rng.standard_normal((K, L))
     prod = prod0.copy()
-    gk_kernels._lag_products(prod, ring2, a, row, u, tops)
+    gk_kernels._lag_products(prod, ring, a, block, u, top)
     want = prod0.copy()
     for k in range(K):
-        q = k * (nt + dim)
-        for row, comps, top in ((2 * k, range(q, q + nt), tops[0]), (2 * k + 1, range(q + nt, q + nt + dim), tops[1])):
-            want[row, :top] += sum(a[c] * ring2[c, u:u + top] for c in comps)
+        want[k, :top] += sum(a[c] * ring[c, u:u + top] for c in range(k * block, (k + 1) * block))
     np.testing.assert_allclose(prod, want, rtol=1e-13, atol=1e-13)
+    assert np.array_equal(prod[:, top:], prod0[:, top:])
 
 
 def test_green_kubo_sector_lags_change_nothing_but_the_cost():

@@ -12,6 +12,11 @@ imported from there); this module adds what the Green-Kubo measurement of
 - the correlations of the sampled totals over the lags of each sector (:func:`_lag_products`);
 - the one-particle moments at every refresh (:func:`_moments`).
 
+The loop itself (:func:`_gk_replica`) is compiled without fast-math flags, like the chain's
+building blocks, so that its chain (and its time step, from the tracked energy) is the same bit for
+bit however it was compiled (see :mod:`granular_transport.dsmc.kernels`); the fold of the totals
+and the moments are measurements.
+
 Importing this module imports numba; :mod:`granular_transport.dsmc.green_kubo` imports it only
 inside :func:`~granular_transport.dsmc.green_kubo.transport`.
 """
@@ -156,20 +161,39 @@ def _fold_log(tot, K, d, lognew, logold, nlog):
     return 0
 
 
-@njit(cache=True, fastmath=REDUCE)
-def _moments(c2, x0, out, pw):
-    """out[m] += <(c^2/x0)^(m+1)> over the particles, m = 0 .. len(out) - 1 (c2 is overwritten; pw: scratch of c2's size)."""
+@njit(cache=True)
+def _moments(c2, x0, out):
+    """out[m] += <(c^2/x0)^(m+1)> over the particles, m = 0 .. len(out) - 1 <= 8.
+
+    One pass over the particles, each power summed in the order of the particles (nine running
+    sums, the unused ones dropped), so the bits do not depend on how the kernel was compiled.
+    """
     n = c2.shape[0]
     inv = 1.0 / x0
+    a1 = a2 = a3 = a4 = a5 = a6 = a7 = a8 = a9 = 0.0
     for p in range(n):
-        c2[p] *= inv
-        pw[p] = c2[p]
+        x = c2[p] * inv
+        t = x
+        a1 += t
+        t *= x
+        a2 += t
+        t *= x
+        a3 += t
+        t *= x
+        a4 += t
+        t *= x
+        a5 += t
+        t *= x
+        a6 += t
+        t *= x
+        a7 += t
+        t *= x
+        a8 += t
+        t *= x
+        a9 += t
+    sums = (a1, a2, a3, a4, a5, a6, a7, a8, a9)
     for m in range(out.shape[0]):
-        t = 0.0
-        for p in range(n):
-            t += pw[p]
-            pw[p] *= c2[p]
-        out[m] += t / n
+        out[m] += sums[m] / n
 
 
 #: Refreshes of the bounds between two full renormalisations (zero momentum, totals recomputed) at
@@ -178,34 +202,32 @@ _FULL_EVERY = 16
 
 
 @njit(cache=True)
-def _lag_products(prod, ring2, a, row, u, tops):
-    """prod[row[q], s] += a[q] * ring2[q, u + s] for s < tops[row[q] % 2] (column u + s of ring2: the sample s steps back).
+def _lag_products(prod, ring, a, block, u, top):
+    """prod[q // block, s] += a[q] * ring[q, u + s] for s < top (column u + s of ring: the sample s steps back).
 
-    Even rows of ``prod`` are tensor (eta) correlations, odd rows vector (kappa, mu) ones, each
-    kept up to its own longest lag (``tops``).  Consecutive q share an output row, which stays in
-    the L1 cache while ring2 is streamed once.
+    One sector (tensor or vector): rows q = block k's components (``block`` of them) all add to
+    output row k, which stays in the L1 cache while ``ring`` is streamed once.  Each sector has its
+    own ring, as long as its own longest lag, so the tensor ring does not carry the vector sector's
+    longer lags.
     """
     for q in range(a.shape[0]):
-        top = tops[row[q] % 2]
         aq = a[q]
-        pq = prod[row[q], :top]
-        rq = ring2[q, u:u + top]
+        pq = prod[q // block, :top]
+        rq = ring[q, u:u + top]
         for s in range(top):
             pq[s] += aq * rq[s]
 
 
-@njit(cache=True, fastmath=REDUCE)
+@njit(cache=True)
 def _gk_replica(v, st, alpha, K, burn_tau, run_tau, dt, renorm_tau, cnt, ctens, cvec, mtens, mvec,
                 scal, info):
     """One replica of the Green-Kubo run (see :func:`gk_replicas`)."""
     n, d = v.shape
     nt = 3 if d == 2 else 6
-    L = cnt.shape[0]          # ring length: the longest lag of either sector
+    L = cnt.shape[0]          # the longest lag of either sector
     Lt = ctens.shape[1]       # lags of the tensor (eta) correlations
     Lv = cvec.shape[1]        # lags of the vector (kappa, mu) correlations
-    tops = np.zeros(2, np.int64)
     ncol = K * nt + K * d
-    Q = K * (nt + d)
     f = 0.5 * (1.0 + alpha)
     el = 0.25 * (1.0 - alpha * alpha)
     kn = math.sqrt(2.0) * (d + 2) * math.gamma(d / 2) / (8.0 * math.gamma((d + 1) / 2))
@@ -217,21 +239,18 @@ def _gk_replica(v, st, alpha, K, burn_tau, run_tau, dt, renorm_tau, cnt, ctens, 
     logold = np.zeros((3, _LOG))
     nlog = 0
     c2 = np.empty(n)
-    pw = np.empty(n)
     msum = np.zeros(2 * K + 1)   # sums of the one-particle moments <c^2(m+1)> over the refreshes
     nmom = 0
     m12 = np.zeros(2)
     energy = np.zeros(1)
-    # time-origin variables of the last L samples, each stored twice (columns L - 1 - t % L and
-    # 2L - 1 - t % L) so that the samples 0, 1, .., L - 1 steps back are contiguous (see _lag_products)
-    ring2 = np.zeros((Q, 2 * L))
-    # prod[2k] (tensor) and prod[2k + 1] (vector): the lag sums for basis function k
-    prod = np.zeros((2 * K, L))
-    row = np.empty(Q, np.int64)
-    for k in range(K):
-        for c in range(nt + d):
-            row[k * (nt + d) + c] = 2 * k + (1 if c >= nt else 0)
-    a = np.zeros(Q)
+    # time-origin variables of the last Lt (tensor) and Lv (vector) samples, each stored twice
+    # (columns Lt - 1 - t % Lt and 2 Lt - 1 - t % Lt, the same with Lv) so that the samples
+    # 0, 1, .., Lt - 1 steps back are contiguous (see _lag_products); row k nt + c: component c
+    # of the tensor basis function k, row k d + c: component c of the vector one
+    ring_t = np.zeros((K * nt, 2 * Lt))
+    ring_v = np.zeros((K * d, 2 * Lv))
+    a_t = np.zeros(K * nt)
+    a_v = np.zeros(K * d)
     # weight of a tensor component in the full contraction D:X (off-diagonal counted twice)
     wt = np.ones(nt)
     if d == 3:
@@ -332,24 +351,25 @@ def _gk_replica(v, st, alpha, K, burn_tau, run_tau, dt, renorm_tau, cnt, ctens, 
                     cur[col + k] = tot[col + k] * sc
                 col += d
                 sc *= inv * inv
-            # time-origin variables X (tensor k, vector k) and the weighted observables (tensor m = 0,
-            # vector m = 1), laid out alike: block k = [tensor components, vector components]
-            u = L - 1 - ns % L
+            # time-origin variables X_k (tensor, vector) and the weighted observables (tensor m = 0,
+            # vector m = 1) against which they are correlated, laid out alike
+            ut = Lt - 1 - ns % Lt
+            uv = Lv - 1 - ns % Lv
             for k in range(K):
                 for c in range(nt):
                     xk = cur[k * nt + c]
-                    ring2[k * (nt + d) + c, u] = xk
-                    ring2[k * (nt + d) + c, u + L] = xk
-                    a[k * (nt + d) + c] = wt[c] * cur[c]
+                    ring_t[k * nt + c, ut] = xk
+                    ring_t[k * nt + c, ut + Lt] = xk
+                    a_t[k * nt + c] = wt[c] * cur[c]
                 for c in range(d):
                     xk = cur[K * nt + k * d + c]
-                    ring2[k * (nt + d) + nt + c, u] = xk
-                    ring2[k * (nt + d) + nt + c, u + L] = xk
-                    a[k * (nt + d) + nt + c] = cur[K * nt + c]
-            # correlations <Psi(t) X_k(t - s)> for the lags s that have a time origin
-            tops[0] = min(ns + 1, Lt)
-            tops[1] = min(ns + 1, Lv)
-            _lag_products(prod, ring2, a, row, u, tops)
+                    ring_v[k * d + c, uv] = xk
+                    ring_v[k * d + c, uv + Lv] = xk
+                    a_v[k * d + c] = cur[K * nt + c]
+            # correlations <Psi(t) X_k(t - s)> for the lags s that have a time origin, accumulated
+            # straight into the outputs
+            _lag_products(ctens, ring_t, a_t, nt, ut, min(ns + 1, Lt))
+            _lag_products(cvec, ring_v, a_v, d, uv, min(ns + 1, Lv))
             # equal-time matrices (total, self and distinct parts together)
             for pp in range(K):
                 for k in range(K):
@@ -383,7 +403,7 @@ def _gk_replica(v, st, alpha, K, burn_tau, run_tau, dt, renorm_tau, cnt, ctens, 
             q1, q2 = top2(c2)
             e = 0.5 * t1
             if tau > burn_tau:
-                _moments(c2, x0, msum, pw)
+                _moments(c2, x0, msum)
                 nmom += 1
             gmax = math.sqrt(q1) + math.sqrt(q2)
             t_next_renorm += renorm_tau
@@ -393,17 +413,12 @@ def _gk_replica(v, st, alpha, K, burn_tau, run_tau, dt, renorm_tau, cnt, ctens, 
     st[3] = s3
     # moments: the refreshes after burn-in and the final state, recorded as ns samples of their mean
     t1, t2, t3 = squares(v, c2)
-    _moments(c2, 2.0 * t1 / (d * n), msum, pw)
+    _moments(c2, 2.0 * t1 / (d * n), msum)
     nmom += 1
     for m in range(2 * K + 1):
         scal[m] += msum[m] / nmom * ns
     for s in range(L):
         cnt[s] += max(0, ns - s)
-    for k in range(K):
-        for s in range(Lt):
-            ctens[k, s] += prod[2 * k, s]
-        for s in range(Lv):
-            cvec[k, s] += prod[2 * k + 1, s]
     info[0] = ns
     info[1] = ncoll
     info[2] = ncand

@@ -38,9 +38,16 @@ from scratch.  Both are changes of units only.
 
 This module holds the chain's building blocks, used by both loops (public names), and the HCS
 loop with its measurements (:func:`hcs_replicas`).  Speed: every pass over the particles runs over
-contiguous memory in a form the compiler vectorises (flat views of the velocities, one-pass
-reductions); what remains per collision is the chain itself, about 4-5 candidates of a few ns each
-and the collision (``docs/dsmc.md`` 4).
+contiguous memory (flat views of the velocities, one-pass reductions); what remains per collision
+is the chain itself, about 4-5 candidates of a few ns each and the collision (``docs/dsmc.md`` 4).
+
+Reproducibility: the arithmetic that feeds the chain (the collisions, the energy and time step,
+the centring and the rescalings) is compiled without fast-math flags and its sums are taken in a
+fixed order (:func:`center`, :func:`squares`), so a seed gives the same chain bit for bit whether
+the kernels were just compiled or loaded from numba's cache, and the same chain as this code run
+by the Python interpreter (``NUMBA_DISABLE_JIT=1``).  Fused multiply-adds and reassociated
+(vectorised) sums are allowed only in measurements (:data:`REDUCE`), where they change nothing
+but the last bits of a measured value.
 
 Random numbers: xoshiro256** (Blackman & Vigna 2018), one independent stream per replica,
 seeded from :class:`numpy.random.SeedSequence`. A replica is processed by one thread from
@@ -58,7 +65,8 @@ __all__ = ["collision_frequency_prefactor", "hcs_replicas", "replica_streams", "
 
 U53 = 1.0 / 9007199254740992.0
 
-#: LLVM may reorder these sums (vectorised reductions); they are deterministic for a given input.
+#: Fast-math flags of the measurement passes: LLVM may reorder their sums (vectorised reductions) and fuse
+#: multiply-adds, which it may do differently where it inlines them; never used on what feeds the chain.
 REDUCE = {"reassoc", "nsz", "contract"}
 
 
@@ -130,23 +138,42 @@ def u01(r):
 NDIR = 256
 
 
-@njit(cache=True, fastmath=REDUCE)
+@njit(cache=True)
 def center(v):
     """Subtract the mean velocity (zero momentum).
 
     The collisions conserve momentum, but the rounding errors of every collision add to it and,
     unlike the thermal motion, it does not cool: without this, a cooling gas rescaled again and
-    again ends up with all its energy in a common drift and stops colliding.  (The loops run over
-    the flat, contiguous view of ``v``, which the compiler vectorises; indexing ``v[p, k]`` it does
-    not in 2D.)
+    again ends up with all its energy in a common drift and stops colliding.  The mean feeds the
+    collision chain, so it is summed in a fixed order (four partial sums over the particle index
+    mod 4, then (s0 + s1) + (s2 + s3), then the remainder), not by a reassociated (fast-math)
+    reduction, whose rounding may depend on how the caller is compiled.  (The loops run over the
+    flat, contiguous view of ``v``.)
     """
     n, d = v.shape
     w = v.reshape(n * d)
+    m = n - n % 4
     if d == 3:
-        mx = 0.0
-        my = 0.0
-        mz = 0.0
-        for p in range(n):
+        x0 = x1 = x2 = x3 = 0.0
+        y0 = y1 = y2 = y3 = 0.0
+        z0 = z1 = z2 = z3 = 0.0
+        for p in range(0, 3 * m, 12):
+            x0 += w[p]
+            y0 += w[p + 1]
+            z0 += w[p + 2]
+            x1 += w[p + 3]
+            y1 += w[p + 4]
+            z1 += w[p + 5]
+            x2 += w[p + 6]
+            y2 += w[p + 7]
+            z2 += w[p + 8]
+            x3 += w[p + 9]
+            y3 += w[p + 10]
+            z3 += w[p + 11]
+        mx = (x0 + x1) + (x2 + x3)
+        my = (y0 + y1) + (y2 + y3)
+        mz = (z0 + z1) + (z2 + z3)
+        for p in range(m, n):
             mx += w[3 * p]
             my += w[3 * p + 1]
             mz += w[3 * p + 2]
@@ -158,9 +185,20 @@ def center(v):
             w[3 * p + 1] -= my
             w[3 * p + 2] -= mz
     else:
-        mx = 0.0
-        my = 0.0
-        for p in range(n):
+        x0 = x1 = x2 = x3 = 0.0
+        y0 = y1 = y2 = y3 = 0.0
+        for p in range(0, 2 * m, 8):
+            x0 += w[p]
+            y0 += w[p + 1]
+            x1 += w[p + 2]
+            y1 += w[p + 3]
+            x2 += w[p + 4]
+            y2 += w[p + 5]
+            x3 += w[p + 6]
+            y3 += w[p + 7]
+        mx = (x0 + x1) + (x2 + x3)
+        my = (y0 + y1) + (y2 + y3)
+        for p in range(m, n):
             mx += w[2 * p]
             my += w[2 * p + 1]
         mx /= n
@@ -352,28 +390,51 @@ def _hcs_chunk(v, st, alpha, n_coll, m12, energy, acc, dirs, dpos):
     acc[1] += loss
 
 
-@njit(cache=True, fastmath=REDUCE)
+@njit(cache=True)
 def squares(v, c2):
-    """One pass: c2[p] = |v_p|^2; returns (sum c2, sum c2^2, sum c2^3)."""
+    """One pass: c2[p] = |v_p|^2; returns (sum c2, sum c2^2, sum c2^3).
+
+    The sums (the first is the energy, which feeds the time step and the rescaling of the chain)
+    are taken in a fixed order, four partial sums over p mod 4 as in :func:`center`, not by
+    reassociated (fast-math) reductions.
+    """
     n, d = v.shape
     w = v.reshape(n * d)
-    t1 = 0.0
-    t2 = 0.0
-    t3 = 0.0
     if d == 3:
         for p in range(n):
-            s = w[3 * p] * w[3 * p] + w[3 * p + 1] * w[3 * p + 1] + w[3 * p + 2] * w[3 * p + 2]
-            c2[p] = s
-            t1 += s
-            t2 += s * s
-            t3 += s * s * s
+            c2[p] = w[3 * p] * w[3 * p] + w[3 * p + 1] * w[3 * p + 1] + w[3 * p + 2] * w[3 * p + 2]
     else:
         for p in range(n):
-            s = w[2 * p] * w[2 * p] + w[2 * p + 1] * w[2 * p + 1]
-            c2[p] = s
-            t1 += s
-            t2 += s * s
-            t3 += s * s * s
+            c2[p] = w[2 * p] * w[2 * p] + w[2 * p + 1] * w[2 * p + 1]
+    a0 = a1 = a2 = a3 = 0.0
+    b0 = b1 = b2 = b3 = 0.0
+    e0 = e1 = e2 = e3 = 0.0
+    m = n - n % 4
+    for p in range(0, m, 4):
+        x0 = c2[p]
+        x1 = c2[p + 1]
+        x2 = c2[p + 2]
+        x3 = c2[p + 3]
+        a0 += x0
+        a1 += x1
+        a2 += x2
+        a3 += x3
+        b0 += x0 * x0
+        b1 += x1 * x1
+        b2 += x2 * x2
+        b3 += x3 * x3
+        e0 += x0 * x0 * x0
+        e1 += x1 * x1 * x1
+        e2 += x2 * x2 * x2
+        e3 += x3 * x3 * x3
+    t1 = (a0 + a1) + (a2 + a3)
+    t2 = (b0 + b1) + (b2 + b3)
+    t3 = (e0 + e1) + (e2 + e3)
+    for p in range(m, n):
+        x = c2[p]
+        t1 += x
+        t2 += x * x
+        t3 += x * x * x
     return t1, t2, t3
 
 
