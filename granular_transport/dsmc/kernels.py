@@ -138,25 +138,19 @@ def u01(r):
 NDIR = 256
 
 
-@njit(cache=True)
-def center(v):
-    """Subtract the mean velocity (zero momentum).
+@njit(inline="always", cache=True)
+def _momentum(w, n, d):
+    """Mean velocity (mx, my, mz) of the flat velocities ``w`` (mz = 0 in 2D), summed in a fixed order.
 
-    The collisions conserve momentum, but the rounding errors of every collision add to it and,
-    unlike the thermal motion, it does not cool: without this, a cooling gas rescaled again and
-    again ends up with all its energy in a common drift and stops colliding.  The mean feeds the
-    collision chain, so it is summed in a fixed order (four partial sums over the particle index
-    mod 4, then (s0 + s1) + (s2 + s3), then the remainder), not by a reassociated (fast-math)
-    reduction, whose rounding may depend on how the caller is compiled.  (The loops run over the
-    flat, contiguous view of ``v``.)
+    Four partial sums over the particle index mod 4, then (s0 + s1) + (s2 + s3), then the
+    remainder: not a reassociated (fast-math) reduction, whose rounding may depend on how the
+    caller is compiled, since the mean feeds the collision chain.
     """
-    n, d = v.shape
-    w = v.reshape(n * d)
     m = n - n % 4
+    x0 = x1 = x2 = x3 = 0.0
+    y0 = y1 = y2 = y3 = 0.0
+    z0 = z1 = z2 = z3 = 0.0
     if d == 3:
-        x0 = x1 = x2 = x3 = 0.0
-        y0 = y1 = y2 = y3 = 0.0
-        z0 = z1 = z2 = z3 = 0.0
         for p in range(0, 3 * m, 12):
             x0 += w[p]
             y0 += w[p + 1]
@@ -170,23 +164,7 @@ def center(v):
             x3 += w[p + 9]
             y3 += w[p + 10]
             z3 += w[p + 11]
-        mx = (x0 + x1) + (x2 + x3)
-        my = (y0 + y1) + (y2 + y3)
-        mz = (z0 + z1) + (z2 + z3)
-        for p in range(m, n):
-            mx += w[3 * p]
-            my += w[3 * p + 1]
-            mz += w[3 * p + 2]
-        mx /= n
-        my /= n
-        mz /= n
-        for p in range(n):
-            w[3 * p] -= mx
-            w[3 * p + 1] -= my
-            w[3 * p + 2] -= mz
     else:
-        x0 = x1 = x2 = x3 = 0.0
-        y0 = y1 = y2 = y3 = 0.0
         for p in range(0, 2 * m, 8):
             x0 += w[p]
             y0 += w[p + 1]
@@ -196,13 +174,35 @@ def center(v):
             y2 += w[p + 5]
             x3 += w[p + 6]
             y3 += w[p + 7]
-        mx = (x0 + x1) + (x2 + x3)
-        my = (y0 + y1) + (y2 + y3)
-        for p in range(m, n):
-            mx += w[2 * p]
-            my += w[2 * p + 1]
-        mx /= n
-        my /= n
+    mx = (x0 + x1) + (x2 + x3)
+    my = (y0 + y1) + (y2 + y3)
+    mz = (z0 + z1) + (z2 + z3)
+    for p in range(m, n):
+        mx += w[d * p]
+        my += w[d * p + 1]
+        if d == 3:
+            mz += w[3 * p + 2]
+    return mx / n, my / n, mz / n
+
+
+@njit(cache=True)
+def center(v):
+    """Subtract the mean velocity (zero momentum; the mean from :func:`_momentum`).
+
+    The collisions conserve momentum, but the rounding errors of every collision add to it and,
+    unlike the thermal motion, it does not cool: without this, a cooling gas rescaled again and
+    again ends up with all its energy in a common drift and stops colliding.  (The loops run over
+    the flat, contiguous view of ``v``.)
+    """
+    n, d = v.shape
+    w = v.reshape(n * d)
+    mx, my, mz = _momentum(w, n, d)
+    if d == 3:
+        for p in range(n):
+            w[3 * p] -= mx
+            w[3 * p + 1] -= my
+            w[3 * p + 2] -= mz
+    else:
         for p in range(n):
             w[2 * p] -= mx
             w[2 * p + 1] -= my
@@ -390,25 +390,14 @@ def _hcs_chunk(v, st, alpha, n_coll, m12, energy, acc, dirs, dpos):
     acc[1] += loss
 
 
-@njit(cache=True)
-def squares(v, c2):
-    """One pass: c2[p] = |v_p|^2; returns (sum c2, sum c2^2, sum c2^3).
-
-    The sums (the first is the energy, which feeds the time step and the rescaling of the chain)
-    are taken in a fixed order, four partial sums over p mod 4 as in :func:`center`, not by
-    reassociated (fast-math) reductions.
-    """
-    n, d = v.shape
-    w = v.reshape(n * d)
-    if d == 3:
-        for p in range(n):
-            c2[p] = w[3 * p] * w[3 * p] + w[3 * p + 1] * w[3 * p + 1] + w[3 * p + 2] * w[3 * p + 2]
-    else:
-        for p in range(n):
-            c2[p] = w[2 * p] * w[2 * p] + w[2 * p + 1] * w[2 * p + 1]
+@njit(inline="always", cache=True)
+def _power_sums(c2):
+    """(sum c2, sum c2^2, sum c2^3, max c2) in one pass, the sums in a fixed order (as :func:`_momentum`)."""
+    n = c2.shape[0]
     a0 = a1 = a2 = a3 = 0.0
     b0 = b1 = b2 = b3 = 0.0
     e0 = e1 = e2 = e3 = 0.0
+    q1 = 0.0
     m = n - n % 4
     for p in range(0, m, 4):
         x0 = c2[p]
@@ -427,6 +416,7 @@ def squares(v, c2):
         e1 += x1 * x1 * x1
         e2 += x2 * x2 * x2
         e3 += x3 * x3 * x3
+        q1 = max(q1, max(max(x0, x1), max(x2, x3)))
     t1 = (a0 + a1) + (a2 + a3)
     t2 = (b0 + b1) + (b2 + b3)
     t3 = (e0 + e1) + (e2 + e3)
@@ -435,25 +425,53 @@ def squares(v, c2):
         t1 += x
         t2 += x * x
         t3 += x * x * x
+        q1 = max(q1, x)
+    return t1, t2, t3, q1
+
+
+@njit(cache=True)
+def squares(v, c2):
+    """One pass: c2[p] = |v_p|^2; returns (sum c2, sum c2^2, sum c2^3).
+
+    The sums (the first is the energy, which feeds the time step and the rescaling of the chain)
+    are taken in a fixed order (:func:`_power_sums`), not by reassociated (fast-math) reductions.
+    """
+    n, d = v.shape
+    w = v.reshape(n * d)
+    if d == 3:
+        for p in range(n):
+            c2[p] = w[3 * p] * w[3 * p] + w[3 * p + 1] * w[3 * p + 1] + w[3 * p + 2] * w[3 * p + 2]
+    else:
+        for p in range(n):
+            c2[p] = w[2 * p] * w[2 * p] + w[2 * p + 1] * w[2 * p + 1]
+    t1, t2, t3, q1 = _power_sums(c2)
     return t1, t2, t3
 
 
 @njit(cache=True, fastmath=REDUCE)
-def top2(c2):
-    """The two largest entries (q1 >= q2) of c2 >= 0 (two vectorised max passes; q2 = q1 if q1 is repeated)."""
+def _second(c2, q1):
+    """The second largest entry of c2 >= 0 given the largest, q1 (q1 itself if it is repeated)."""
     n = c2.shape[0]
-    q1 = 0.0
-    for p in range(n):
-        q1 = max(q1, c2[p])
     q2 = 0.0
     ties = 0
     for p in range(n):
         s = c2[p]
         ties += 1 if s == q1 else 0
         q2 = max(q2, s if s < q1 else 0.0)
-    if ties > 1:
-        q2 = q1
-    return q1, q2
+    return q1 if ties > 1 else q2
+
+
+@njit(cache=True, fastmath=REDUCE)
+def top2(c2):
+    """The two largest entries (q1 >= q2) of c2 >= 0 (two vectorised max passes; q2 = q1 if q1 is repeated).
+
+    Maxima are exact whatever the order, so these passes may be vectorised freely.
+    """
+    n = c2.shape[0]
+    q1 = 0.0
+    for p in range(n):
+        q1 = max(q1, c2[p])
+    return q1, _second(c2, q1)
 
 
 @njit(cache=True)
@@ -488,14 +506,33 @@ def _refresh(v, c2, m12, energy):
     and leaves :math:`|v_p|^2` in ``c2``.
     """
     n, d = v.shape
-    center(v)
-    t1, t2, t3 = squares(v, c2)
+    # the passes of center, squares and top2, fused where the bits allow it (the same numbers)
+    w = v.reshape(n * d)
+    mx, my, mz = _momentum(w, n, d)
+    if d == 3:
+        for p in range(n):
+            a = w[3 * p] - mx
+            b = w[3 * p + 1] - my
+            c = w[3 * p + 2] - mz
+            w[3 * p] = a
+            w[3 * p + 1] = b
+            w[3 * p + 2] = c
+            c2[p] = a * a + b * b + c * c
+    else:
+        for p in range(n):
+            a = w[2 * p] - mx
+            b = w[2 * p + 1] - my
+            w[2 * p] = a
+            w[2 * p + 1] = b
+            c2[p] = a * a + b * b
+    t1, t2, t3, q1 = _power_sums(c2)
     lam2 = pow2_rescale(v, c2, t1) ** 2
     t1 *= lam2
     t2 *= lam2 * lam2
     t3 *= lam2 * lam2 * lam2
+    q1 *= lam2
     x0 = 2.0 * t1 / (d * n)
-    q1, q2 = top2(c2)
+    q2 = _second(c2, q1)
     m12[0] = math.sqrt(q1)
     m12[1] = math.sqrt(q2)
     energy[0] = 0.5 * t1
