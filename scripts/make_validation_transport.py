@@ -26,10 +26,10 @@ Usage::
 ``--from-npz DIR`` rebuilds the grid JSON from accumulators saved by
 ``benchmarks/bench_dsmc.py --green-kubo --gk-save-dir DIR`` with the same settings and seeds
 (the analysis is deterministic: the same numbers as ``--run``). Seeds are fixed (grid: 2024 +
-point index in GRID order; N series: 77 + index), so every run reproduces its numbers: exactly with
-the kernels that recorded them, and to rounding with later ones that sum in another order (the
-fold of the Green-Kubo loop since the recording: values to 1e-15, error bars to 1e-12 relative,
-checked on three grid points).
+point index in GRID order; N series: 77 + index; the EXTRA runs name theirs), so every run
+reproduces its numbers bit for bit: the chain does not depend on how numba compiled the kernels
+(``docs/dsmc.md``, "The same chain however the kernel was compiled"; the data were recorded after
+that fix, on 2026-12-24).
 """
 import argparse
 import glob
@@ -56,12 +56,14 @@ SETTINGS = dict(particles=1000, replicas=16, collisions=30000, basis=3, dt=0.2, 
 #: grid at 30000 (relative errors e_kappa, e_mu) as 30000 * max((e_kappa/1%)^2, (e_mu/3%)^2) * 1.5, rounded up
 #: to 10^4 (the error falls as run^(-1/2); the factor 1.5 covers the ~18 % scatter of a jackknife error bar);
 #: points that came out above a target with that sizing (d = 2, alpha = 0.8, 0.2, 0.1, 0 in an earlier record;
-#: d = 3, alpha = 0.2 at 1.21 % and d = 2, alpha = 0.5 at 1.29 % / 3.1 % in this one) were sized again the same
-#: way from those errors with the target 0.85 % (2.6 % for mu*) and run again
+#: d = 3, alpha = 0.2 at 1.21 % and d = 2, alpha = 0.5 at 1.29 % / 3.1 % in the next; d = 2, alpha = 0.7 at
+#: 1.13 % / 3.07 % and alpha = 0.3 at 1.45 % / 3.26 % in the re-run of 2026-12-24, whose chains differ from the
+#: earlier ones in 2D) were sized again the same way from those errors with the target 0.85 % (2.6 % for mu*)
+#: and run again
 COLLISIONS = {(3, 0.8): 40000, (3, 0.6): 40000, (3, 0.5): 90000, (3, 0.4): 120000, (3, 0.3): 150000,
               (3, 0.2): 230000, (3, 0.1): 240000, (3, 0.0): 620000,
-              (2, 0.8): 70000, (2, 0.7): 40000, (2, 0.6): 130000, (2, 0.5): 300000, (2, 0.4): 300000,
-              (2, 0.3): 220000, (2, 0.2): 470000, (2, 0.1): 530000, (2, 0.0): 670000}
+              (2, 0.8): 70000, (2, 0.7): 80000, (2, 0.6): 130000, (2, 0.5): 300000, (2, 0.4): 300000,
+              (2, 0.3): 640000, (2, 0.2): 470000, (2, 0.1): 530000, (2, 0.0): 670000}
 #: finite-N series of eta* at alpha = 0.5, d = 3: equal collisions per replica, N x collisions = 3e7
 FINITE_N = dict(alpha=0.5, dim=3, particles=(250, 1000, 4000, 16000), particle_collisions=3.0e7, replicas=32,
                 basis=3, dt=0.2, seed=77)
@@ -73,7 +75,9 @@ FINITE_N = dict(alpha=0.5, dim=3, particles=(250, 1000, 4000, 16000), particle_c
 #: grid points d = 3 alpha = 0.1, 0.0 and d = 2 alpha = 0.2 again with K = 4 (their seeds and settings:
 #: the same trajectories, so the K = 3 -> 4 step is free of noise), and d = 3 alpha = 0.1 at N = 250 and
 #: 4000 with equal collisions per replica as its grid point (N x collisions = 2.4e8), and d = 2 alpha = 0.2
-#: the same way (N x collisions = 4.7e8): the finite-N part
+#: the same way (N x collisions = 4.7e8): the finite-N part; and that N = 4000 run of d = 2 alpha = 0.2 twice
+#: more with other seeds, since its two realisations (before and after the kernels' chain was made
+#: independent of how they were compiled, 2026-12-24) differed by 3.8 combined error bars in kappa* and mu*
 EXTRA = [("finite-N", 2, 1.0, 250, 120000, 16, 300), ("finite-N", 2, 1.0, 4000, 7500, 16, 301),
          ("finite-N", 2, 0.5, 250, 120000, 16, 302), ("finite-N", 2, 0.5, 4000, 7500, 16, 303),
          ("long", 3, 0.5, 1000, 120000, 16, 304), ("long", 2, 0.5, 1000, 120000, 16, 305),
@@ -84,7 +88,8 @@ EXTRA = [("finite-N", 2, 1.0, 250, 120000, 16, 300), ("finite-N", 2, 1.0, 4000, 
          ("basis-4", 3, 0.1, 1000, 240000, 16, 2033, 4), ("basis-4", 3, 0.0, 1000, 620000, 16, 2034, 4),
          ("basis-4", 2, 0.2, 1000, 470000, 16, 2043, 4),
          ("finite-N", 3, 0.1, 250, 960000, 16, 311), ("finite-N", 3, 0.1, 4000, 60000, 16, 312),
-         ("finite-N", 2, 0.2, 250, 1880000, 16, 313), ("finite-N", 2, 0.2, 4000, 117500, 16, 314)]
+         ("finite-N", 2, 0.2, 250, 1880000, 16, 313), ("finite-N", 2, 0.2, 4000, 117500, 16, 314),
+         ("finite-N", 2, 0.2, 4000, 117500, 16, 315), ("finite-N", 2, 0.2, 4000, 117500, 16, 316)]
 TARGET = {"eta": 0.01, "kappa": 0.01, "mu": 0.03}          # relative error bars required
 PA = {"eta": 1.016034, "kappa": 1.025218}                   # Pekeris & Alterman (1957), alpha = 1, d = 3
 COEFFS = ("eta", "kappa", "mu")
