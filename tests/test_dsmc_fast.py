@@ -109,18 +109,24 @@ def _chain_run(cache_dir, interpreted=False):
 
 @pytest.mark.slow
 def test_compiled_chains_do_not_depend_on_how_they_were_compiled(tmp_path):
-    """The same seed gives the same bits whether the kernels were just compiled or loaded from
-    numba's cache, and the collision chain is the one the same code gives run by the Python
-    interpreter (NUMBA_DISABLE_JIT): the arithmetic that feeds the chain (collisions, energy, time
-    step, centring, rescaling) is in a fixed order, with no fused multiply-adds or reassociated
-    sums, whose rounding depends on what the compiler inlines where.  Before this was so, a 2D
-    Green-Kubo run gave another chain (other collision and candidate counts) when its kernel came
-    from the cache."""
+    """The same seed gives the same Green-Kubo run bit for bit (and the same HCS values to rounding)
+    whether the kernels were just compiled or loaded from numba's cache, and the collision chain is
+    the one the same code gives run by the Python interpreter (NUMBA_DISABLE_JIT): the arithmetic
+    that feeds the chain (collisions, energy, time step, centring, rescaling) is in a fixed order,
+    with no fused multiply-adds or reassociated sums, whose rounding depends on what the compiler
+    inlines where.  Before this was so, a 2D Green-Kubo run gave another chain (other collision and
+    candidate counts) when its kernel came from the cache.  A different chain moves a2 by about
+    1e-2 here, so the HCS tolerances (1e-13 against the cache, 1e-12 against the interpreter) tell
+    chains apart."""
     pytest.importorskip("numba")
     fresh = _chain_run(tmp_path)
     assert any(tmp_path.rglob("*.nbi")), "the first run should have written numba's cache"
     cached = _chain_run(tmp_path)
-    assert fresh == cached
+    for d in ("2", "3"):
+        assert fresh[d]["gk"] == cached[d]["gk"]
+        # the HCS power sums are measurements, summed by vectorised (reassociated) reductions
+        for key in ("a2", "phi", "zeta"):
+            np.testing.assert_allclose(fresh[d][key], cached[d][key], rtol=1e-13, atol=1e-15)
     literal = _chain_run(tmp_path / "unused", interpreted=True)
     for d in ("2", "3"):
         # Green-Kubo chain: samples, collisions, candidates and final time, bit for bit

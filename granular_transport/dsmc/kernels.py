@@ -429,6 +429,25 @@ def _power_sums(c2):
     return t1, t2, t3, q1
 
 
+@njit(cache=True, fastmath=REDUCE)
+def _power_sums_measured(c2):
+    """(sum c2, sum c2^2, sum c2^3, max c2) by vectorised, reassociated sums: for the HCS loop only,
+    whose chain they do not feed (there the energy is a measurement, and the rescaling by a power of
+    two it decides leaves the chain unchanged), unlike the Green-Kubo clock (:func:`_power_sums`)."""
+    n = c2.shape[0]
+    t1 = 0.0
+    t2 = 0.0
+    t3 = 0.0
+    q1 = 0.0
+    for p in range(n):
+        x = c2[p]
+        t1 += x
+        t2 += x * x
+        t3 += x * x * x
+        q1 = max(q1, x)
+    return t1, t2, t3, q1
+
+
 @njit(cache=True)
 def squares(v, c2):
     """One pass: c2[p] = |v_p|^2; returns (sum c2, sum c2^2, sum c2^3).
@@ -494,38 +513,51 @@ def pow2_rescale(v, c2, t1):
     return lam
 
 
+#: Samples of the HCS run between two zeroings of the momentum (see :func:`_refresh`).
+_CENTER_EVERY = 4
+
+
 @njit(cache=True)
-def _refresh(v, c2, m12, energy):
+def _refresh(v, c2, m12, energy, zero_momentum):
     r"""Exact energy and speed bounds from the velocities, rescaled by a power of two if needed.
 
     Sets ``energy[0]`` = :math:`E = \sum_p v_p^2/2` and ``m12`` = the two largest speeds (exact), and
     multiplies the stored velocities by :math:`2^k` (exact in floating point, so the chain does not
     change) when :math:`v_0^2 = 4E/(dN)` has left [1/2, 2] (the cooling gas would otherwise drift
-    towards underflow), after zeroing the momentum (:func:`center`).  Returns
-    (:math:`\sum c^4`, :math:`\sum c^6`) over the particles in units of the current :math:`v_0`,
-    and leaves :math:`|v_p|^2` in ``c2``.
+    towards underflow).  With ``zero_momentum`` (every ``_CENTER_EVERY`` samples: the drift that
+    rounding adds is far below the thermal speed in between, and a fixed schedule keeps the chain
+    independent of any rounding) the momentum is set to zero first (:func:`center`, fused with the
+    squares).  Returns (:math:`\sum c^4`, :math:`\sum c^6`) over the particles in units of the
+    current :math:`v_0`, and leaves :math:`|v_p|^2` in ``c2``.
     """
     n, d = v.shape
-    # the passes of center, squares and top2, fused where the bits allow it (the same numbers)
     w = v.reshape(n * d)
-    mx, my, mz = _momentum(w, n, d)
-    if d == 3:
+    if zero_momentum:
+        # the passes of center and squares fused (the same numbers)
+        mx, my, mz = _momentum(w, n, d)
+        if d == 3:
+            for p in range(n):
+                a = w[3 * p] - mx
+                b = w[3 * p + 1] - my
+                c = w[3 * p + 2] - mz
+                w[3 * p] = a
+                w[3 * p + 1] = b
+                w[3 * p + 2] = c
+                c2[p] = a * a + b * b + c * c
+        else:
+            for p in range(n):
+                a = w[2 * p] - mx
+                b = w[2 * p + 1] - my
+                w[2 * p] = a
+                w[2 * p + 1] = b
+                c2[p] = a * a + b * b
+    elif d == 3:
         for p in range(n):
-            a = w[3 * p] - mx
-            b = w[3 * p + 1] - my
-            c = w[3 * p + 2] - mz
-            w[3 * p] = a
-            w[3 * p + 1] = b
-            w[3 * p + 2] = c
-            c2[p] = a * a + b * b + c * c
+            c2[p] = w[3 * p] * w[3 * p] + w[3 * p + 1] * w[3 * p + 1] + w[3 * p + 2] * w[3 * p + 2]
     else:
         for p in range(n):
-            a = w[2 * p] - mx
-            b = w[2 * p + 1] - my
-            w[2 * p] = a
-            w[2 * p + 1] = b
-            c2[p] = a * a + b * b
-    t1, t2, t3, q1 = _power_sums(c2)
+            c2[p] = w[2 * p] * w[2 * p] + w[2 * p + 1] * w[2 * p + 1]
+    t1, t2, t3, q1 = _power_sums_measured(c2)
     lam2 = pow2_rescale(v, c2, t1) ** 2
     t1 *= lam2
     t2 *= lam2 * lam2
@@ -614,12 +646,14 @@ def _hcs_replica(v, st, alpha, burn_coll, meas_coll, chunk, dc, out, hist):
     m12[0], m12[1] = renormalise(v, c2)
     energy[0] = 0.25 * d * n
     left = burn_coll
+    nref = 0
     while left > 0:
         k = min(chunk, left)
         _hcs_chunk(v, st, alpha, k, m12, energy, acc, dirs, dpos)
         left -= k
         out[7] += k
-        _refresh(v, c2, m12, energy)
+        nref += 1
+        _refresh(v, c2, m12, energy, nref % _CENTER_EVERY == 0)
     acc[0] = 0.0
     acc[1] = 0.0
     left = meas_coll
@@ -628,7 +662,8 @@ def _hcs_replica(v, st, alpha, burn_coll, meas_coll, chunk, dc, out, hist):
         _hcs_chunk(v, st, alpha, k, m12, energy, acc, dirs, dpos)
         left -= k
         out[6] += k
-        s4, s6 = _refresh(v, c2, m12, energy)
+        # the schedule counts the samples of the whole run (out[0] accumulates over calls)
+        s4, s6 = _refresh(v, c2, m12, energy, (int(out[0]) + 1) % _CENTER_EVERY == 0)
         x0 = 4.0 * energy[0] / (d * n)
         _speed_histogram(c2, x0, dc, hist, work)
         out[0] += 1.0
