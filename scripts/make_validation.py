@@ -76,10 +76,13 @@ def progress_printer(label):
 
 def run_all(settings):
     runs = {"main": {}, "step": [], "finite_n": []}
+    # the numpy rounds throughout (the recorded runs, and the round-size study, are of that backend;
+    # "auto" would take the compiled loop wherever numba is installed)
     for d in DIMS:
         for k, a in enumerate(ALPHAS):
             label = f"d={d} alpha={a}"
-            r = dsmc.hcs(a, dim=d, seed=1000 * d + k, progress=progress_printer(label), **settings["main"])
+            r = dsmc.hcs(a, dim=d, seed=1000 * d + k, progress=progress_printer(label), backend="numpy",
+                         **settings["main"])
             runs["main"][f"{d}:{a}"] = summarise(r)
     # time-step study at alpha = 0.3, d = 3 (strong dissipation, where the error is largest)
     for k, (scheme, step) in enumerate([("sequential", 0.005), ("sequential", 0.01), ("sequential", 0.02),
@@ -87,14 +90,14 @@ def run_all(settings):
                                         ("simultaneous", 0.04), ("simultaneous", 0.08)]):
         label = f"step study {scheme} {step}"
         r = dsmc.hcs(0.3, dim=3, seed=5000 + k, scheme=scheme, step=step, progress=progress_printer(label),
-                     **settings["step"])
+                     backend="numpy", **settings["step"])
         runs["step"].append(summarise(r))
     # finite-N study at alpha = 0.3, d = 3: same total number of particles
     for k, n in enumerate([250, 1000, 4000, 16000]):
         reps = max(2, settings["finite_n_total"] // n)
         label = f"finite N={n}"
         r = dsmc.hcs(0.3, dim=3, particles=n, replicas=min(reps, 4096), collisions=settings["finite_n_collisions"],
-                     burn_in=10, seed=7000 + k, progress=progress_printer(label))
+                     burn_in=10, seed=7000 + k, progress=progress_printer(label), backend="numpy")
         runs["finite_n"].append(summarise(r))
     return runs
 
