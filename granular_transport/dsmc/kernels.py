@@ -391,13 +391,23 @@ def _hcs_chunk(v, st, alpha, n_coll, m12, energy, acc, dirs, dpos):
 
 
 @njit(inline="always", cache=True)
+def _squares_into(w, c2, n, d):
+    """c2[p] = |v_p|^2 from the flat velocities ``w`` (one vectorised pass, no reduction)."""
+    if d == 3:
+        for p in range(n):
+            c2[p] = w[3 * p] * w[3 * p] + w[3 * p + 1] * w[3 * p + 1] + w[3 * p + 2] * w[3 * p + 2]
+    else:
+        for p in range(n):
+            c2[p] = w[2 * p] * w[2 * p] + w[2 * p + 1] * w[2 * p + 1]
+
+
+@njit(inline="always", cache=True)
 def _power_sums(c2):
-    """(sum c2, sum c2^2, sum c2^3, max c2) in one pass, the sums in a fixed order (as :func:`_momentum`)."""
+    """(sum c2, sum c2^2, sum c2^3) in one pass, in a fixed order (as :func:`_momentum`)."""
     n = c2.shape[0]
     a0 = a1 = a2 = a3 = 0.0
     b0 = b1 = b2 = b3 = 0.0
     e0 = e1 = e2 = e3 = 0.0
-    q1 = 0.0
     m = n - n % 4
     for p in range(0, m, 4):
         x0 = c2[p]
@@ -416,7 +426,6 @@ def _power_sums(c2):
         e1 += x1 * x1 * x1
         e2 += x2 * x2 * x2
         e3 += x3 * x3 * x3
-        q1 = max(q1, max(max(x0, x1), max(x2, x3)))
     t1 = (a0 + a1) + (a2 + a3)
     t2 = (b0 + b1) + (b2 + b3)
     t3 = (e0 + e1) + (e2 + e3)
@@ -425,8 +434,7 @@ def _power_sums(c2):
         t1 += x
         t2 += x * x
         t3 += x * x * x
-        q1 = max(q1, x)
-    return t1, t2, t3, q1
+    return t1, t2, t3
 
 
 @njit(cache=True, fastmath=REDUCE)
@@ -456,15 +464,8 @@ def squares(v, c2):
     are taken in a fixed order (:func:`_power_sums`), not by reassociated (fast-math) reductions.
     """
     n, d = v.shape
-    w = v.reshape(n * d)
-    if d == 3:
-        for p in range(n):
-            c2[p] = w[3 * p] * w[3 * p] + w[3 * p + 1] * w[3 * p + 1] + w[3 * p + 2] * w[3 * p + 2]
-    else:
-        for p in range(n):
-            c2[p] = w[2 * p] * w[2 * p] + w[2 * p + 1] * w[2 * p + 1]
-    t1, t2, t3, q1 = _power_sums(c2)
-    return t1, t2, t3
+    _squares_into(v.reshape(n * d), c2, n, d)
+    return _power_sums(c2)
 
 
 @njit(cache=True, fastmath=REDUCE)
@@ -551,12 +552,8 @@ def _refresh(v, c2, m12, energy, zero_momentum):
                 w[2 * p] = a
                 w[2 * p + 1] = b
                 c2[p] = a * a + b * b
-    elif d == 3:
-        for p in range(n):
-            c2[p] = w[3 * p] * w[3 * p] + w[3 * p + 1] * w[3 * p + 1] + w[3 * p + 2] * w[3 * p + 2]
     else:
-        for p in range(n):
-            c2[p] = w[2 * p] * w[2 * p] + w[2 * p + 1] * w[2 * p + 1]
+        _squares_into(w, c2, n, d)
     t1, t2, t3, q1 = _power_sums_measured(c2)
     lam2 = pow2_rescale(v, c2, t1) ** 2
     t1 *= lam2
