@@ -317,7 +317,8 @@ def test_kernel_reductions_against_numpy():
     """The vectorised one-pass reductions of the kernels against numpy on random input.
 
     top2 (the speed bounds: a q2 below the true second speed would clip collisions), with ties;
-    _moments (the one-particle moments of the Green-Kubo normalisation, added to what ``out``
+    the HCS speed histogram (a bin shifted by one, speeds beyond the range counted, a lane of the
+    interleaved counts lost); _moments (the one-particle moments of the Green-Kubo normalisation, added to what ``out``
     holds); squares and center (fixed-order partial sums: remainders of 0 and 1 to 3 particles).
     """
     pytest.importorskip("numba")
@@ -328,6 +329,15 @@ def test_kernel_reductions_against_numpy():
         c = rng.integers(0, 5, n).astype(float) if t % 2 else rng.random(n)
         top = np.sort(c)[::-1]
         assert kernels.top2(c) == (top[0], top[1]), c
+    # the HCS speed histogram: bins [b dc, (b + 1) dc) of c = |v|/v0, speeds beyond the last bin not counted
+    for n in (5, 8, 403):
+        c2 = rng.random(n) * 9.0
+        c2[0] = 11.0                # c = 2.71, beyond the last bin edge 2.4
+        hist = np.full(12, 2.0)
+        kernels._speed_histogram(c2.copy(), 1.5, 0.2, hist, np.empty(n, np.int32), np.empty((4, 13), np.int64))
+        want = np.histogram(np.sqrt(c2 / 1.5), bins=np.arange(13) * 0.2)[0]
+        assert np.array_equal(hist, 2.0 + want), (hist - 2.0, want)
+        assert want.sum() < n       # some speeds lie beyond the last bin
     c2 = rng.random(501) * 3.0
     for M in (3, 7, 9):
         out = np.full(M, 0.25)
@@ -340,10 +350,10 @@ def test_kernel_reductions_against_numpy():
         kernels.center(w)
         np.testing.assert_allclose(w, v - v.mean(axis=0), rtol=0, atol=1e-14)
         sq = np.empty(n)
-        t1, t2, t3 = kernels.squares(w, sq)
+        t1 = kernels.squares(w, sq)
         x = (w ** 2).sum(axis=1)
         np.testing.assert_allclose(sq, x, rtol=1e-15)
-        np.testing.assert_allclose([t1, t2, t3], [x.sum(), (x ** 2).sum(), (x ** 3).sum()], rtol=1e-13)
+        np.testing.assert_allclose(t1, x.sum(), rtol=1e-13)
 
 
 @pytest.mark.parametrize("K", [1, 3])

@@ -161,36 +161,30 @@ def _fold_log(tot, K, d, lognew, logold, nlog):
     return 0
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=REDUCE)
 def _moments(c2, x0, out):
     """out[m] += <(c^2/x0)^(m+1)> over the particles, m = 0 .. len(out) - 1 <= 8.
 
-    One pass over the particles, each power summed in the order of the particles (nine running
-    sums, the unused ones dropped), so the bits do not depend on how the kernel was compiled.
+    A measurement (the chain does not use it): one vectorised pass with nine reassociated running
+    sums (the unused ones dropped), the powers of x = c^2/x0 formed from x, x^2, x^3, x^4.
     """
     n = c2.shape[0]
     inv = 1.0 / x0
     a1 = a2 = a3 = a4 = a5 = a6 = a7 = a8 = a9 = 0.0
     for p in range(n):
         x = c2[p] * inv
-        t = x
-        a1 += t
-        t *= x
-        a2 += t
-        t *= x
-        a3 += t
-        t *= x
-        a4 += t
-        t *= x
-        a5 += t
-        t *= x
-        a6 += t
-        t *= x
-        a7 += t
-        t *= x
-        a8 += t
-        t *= x
-        a9 += t
+        x2 = x * x
+        x3 = x2 * x
+        x4 = x2 * x2
+        a1 += x
+        a2 += x2
+        a3 += x3
+        a4 += x4
+        a5 += x4 * x
+        a6 += x3 * x3
+        a7 += x4 * x3
+        a8 += x4 * x4
+        a9 += x4 * x4 * x
     sums = (a1, a2, a3, a4, a5, a6, a7, a8, a9)
     for m in range(out.shape[0]):
         out[m] += sums[m] / n
@@ -201,21 +195,55 @@ def _moments(c2, x0, out):
 _FULL_EVERY = 16
 
 
+@njit(inline="always", cache=True)
+def _block_products(pk, ring, a, q, u, top, block):
+    """pk[s] += sum_c a[q + c] * ring[q + c, u + s] for s < top, c < ``block`` (2, 3 or 6; a constant here).
+
+    The rows of the block are summed in registers and pk is loaded and stored once per lag (one
+    vectorised loop over s), in the order ((q, q+1) + (q+2, q+3)) + (q+4, q+5) for 6 rows,
+    (q, q+1) + q+2 for 3.
+    """
+    x0 = ring[q, u:u + top]
+    x1 = ring[q + 1, u:u + top]
+    a0 = a[q]
+    a1 = a[q + 1]
+    if block == 2:
+        for s in range(top):
+            pk[s] += a0 * x0[s] + a1 * x1[s]
+        return
+    x2 = ring[q + 2, u:u + top]
+    a2 = a[q + 2]
+    if block == 3:
+        for s in range(top):
+            pk[s] += (a0 * x0[s] + a1 * x1[s]) + a2 * x2[s]
+        return
+    x3 = ring[q + 3, u:u + top]
+    x4 = ring[q + 4, u:u + top]
+    x5 = ring[q + 5, u:u + top]
+    a3 = a[q + 3]
+    a4 = a[q + 4]
+    a5 = a[q + 5]
+    for s in range(top):
+        pk[s] += ((a0 * x0[s] + a1 * x1[s]) + (a2 * x2[s] + a3 * x3[s])) + (a4 * x4[s] + a5 * x5[s])
+
+
 @njit(cache=True)
 def _lag_products(prod, ring, a, block, u, top):
-    """prod[q // block, s] += a[q] * ring[q, u + s] for s < top (column u + s of ring: the sample s steps back).
+    """prod[k, s] += sum_c a[q] * ring[q, u + s], q = k block + c, c < block, s < top (column u + s of ring: the sample s steps back).
 
-    One sector (tensor or vector): rows q = block k's components (``block`` of them) all add to
-    output row k, which stays in the L1 cache while ``ring`` is streamed once.  Each sector has its
-    own ring, as long as its own longest lag, so the tensor ring does not carry the vector sector's
-    longer lags.
+    One sector (tensor or vector; ``block`` = its number of components, 2, 3 or 6): the block's rows
+    are combined per lag (:func:`_block_products`), so each output row is read and written once
+    while ``ring`` is streamed once.  Each sector has its own ring, as long as its own longest lag,
+    so the tensor ring does not carry the vector sector's longer lags.
     """
-    for q in range(a.shape[0]):
-        aq = a[q]
-        pq = prod[q // block, :top]
-        rq = ring[q, u:u + top]
-        for s in range(top):
-            pq[s] += aq * rq[s]
+    for k in range(a.shape[0] // block):
+        pk = prod[k, :top]
+        if block == 6:
+            _block_products(pk, ring, a, 6 * k, u, top, 6)
+        elif block == 3:
+            _block_products(pk, ring, a, 3 * k, u, top, 3)
+        else:
+            _block_products(pk, ring, a, 2 * k, u, top, 2)
 
 
 @njit(cache=True)
@@ -391,11 +419,11 @@ def _gk_replica(v, st, alpha, K, burn_tau, run_tau, dt, renorm_tau, cnt, ctens, 
             # that brings v0^2 back into [1/2, 2] (exact) and recompute the totals from scratch:
             # rescaling the totals instead would also rescale the rounding errors of the updates
             # made at the larger speeds of the earlier, hotter gas, which grow every cooling cycle
-            t1, t2, t3 = squares(v, c2)
+            t1 = squares(v, c2)
             x0 = 2.0 * t1 / (d * n)
             if x0 < 0.5 or x0 > 2.0 or nrefresh % _FULL_EVERY == 0:
                 center(v)
-                t1, t2, t3 = squares(v, c2)
+                t1 = squares(v, c2)
                 lam = pow2_rescale(v, c2, t1)
                 t1 *= lam * lam
                 x0 = 2.0 * t1 / (d * n)
@@ -412,8 +440,7 @@ def _gk_replica(v, st, alpha, K, burn_tau, run_tau, dt, renorm_tau, cnt, ctens, 
     st[2] = s2
     st[3] = s3
     # moments: the refreshes after burn-in and the final state, recorded as ns samples of their mean
-    t1, t2, t3 = squares(v, c2)
-    _moments(c2, 2.0 * t1 / (d * n), msum)
+    _moments(c2, 2.0 * squares(v, c2) / (d * n), msum)
     nmom += 1
     for m in range(2 * K + 1):
         scal[m] += msum[m] / nmom * ns

@@ -213,12 +213,11 @@ def renormalise(v, c2):
     """Zero momentum and v0 = 1 (E = d N / 4); leaves |v_p|^2 in c2 and returns (m1, m2), the two largest speeds."""
     n, d = v.shape
     center(v)
-    t1, t2, t3 = squares(v, c2)
-    lam = math.sqrt(0.5 * d * n / t1)
+    lam = math.sqrt(0.5 * d * n / squares(v, c2))
     w = v.reshape(n * d)
     for p in range(n * d):
         w[p] *= lam
-    t1, t2, t3 = squares(v, c2)
+    squares(v, c2)
     q1, q2 = top2(c2)
     return math.sqrt(q1), math.sqrt(q2)
 
@@ -402,34 +401,59 @@ def _squares_into(w, c2, n, d):
 
 
 @njit(inline="always", cache=True)
-def _power_sums(c2):
-    """(sum c2, sum c2^2, sum c2^3) in one pass, in a fixed order (as :func:`_momentum`)."""
-    n = c2.shape[0]
-    a0 = a1 = a2 = a3 = 0.0
-    b0 = b1 = b2 = b3 = 0.0
-    e0 = e1 = e2 = e3 = 0.0
+def _squares_sum(w, c2, n, d):
+    """c2[p] = |v_p|^2 from the flat velocities ``w``; returns sum c2, in a fixed order (as :func:`_momentum`)."""
     m = n - n % 4
-    for p in range(0, m, 4):
-        x0 = c2[p]
-        x1 = c2[p + 1]
-        x2 = c2[p + 2]
-        x3 = c2[p + 3]
-        a0 += x0
-        a1 += x1
-        a2 += x2
-        a3 += x3
-        b0 += x0 * x0
-        b1 += x1 * x1
-        b2 += x2 * x2
-        b3 += x3 * x3
-        e0 += x0 * x0 * x0
-        e1 += x1 * x1 * x1
-        e2 += x2 * x2 * x2
-        e3 += x3 * x3 * x3
+    a0 = a1 = a2 = a3 = 0.0
+    if d == 3:
+        for p in range(0, m, 4):
+            q = 3 * p
+            x0 = w[q] * w[q] + w[q + 1] * w[q + 1] + w[q + 2] * w[q + 2]
+            x1 = w[q + 3] * w[q + 3] + w[q + 4] * w[q + 4] + w[q + 5] * w[q + 5]
+            x2 = w[q + 6] * w[q + 6] + w[q + 7] * w[q + 7] + w[q + 8] * w[q + 8]
+            x3 = w[q + 9] * w[q + 9] + w[q + 10] * w[q + 10] + w[q + 11] * w[q + 11]
+            c2[p] = x0
+            c2[p + 1] = x1
+            c2[p + 2] = x2
+            c2[p + 3] = x3
+            a0 += x0
+            a1 += x1
+            a2 += x2
+            a3 += x3
+    else:
+        for p in range(0, m, 4):
+            q = 2 * p
+            x0 = w[q] * w[q] + w[q + 1] * w[q + 1]
+            x1 = w[q + 2] * w[q + 2] + w[q + 3] * w[q + 3]
+            x2 = w[q + 4] * w[q + 4] + w[q + 5] * w[q + 5]
+            x3 = w[q + 6] * w[q + 6] + w[q + 7] * w[q + 7]
+            c2[p] = x0
+            c2[p + 1] = x1
+            c2[p + 2] = x2
+            c2[p + 3] = x3
+            a0 += x0
+            a1 += x1
+            a2 += x2
+            a3 += x3
     t1 = (a0 + a1) + (a2 + a3)
-    t2 = (b0 + b1) + (b2 + b3)
-    t3 = (e0 + e1) + (e2 + e3)
     for p in range(m, n):
+        x = 0.0
+        for k in range(d):
+            x += w[d * p + k] * w[d * p + k]
+        c2[p] = x
+        t1 += x
+    return t1
+
+
+@njit(cache=True, fastmath=REDUCE)
+def _power_sums_measured(c2):
+    """(sum c2, sum c2^2, sum c2^3) by vectorised, reassociated sums: for the HCS loop only, whose
+    chain they do not feed (there the energy is a measurement, and the rescaling by a power of two it
+    decides leaves the chain unchanged), unlike the Green-Kubo clock (:func:`squares`)."""
+    t1 = 0.0
+    t2 = 0.0
+    t3 = 0.0
+    for p in range(c2.shape[0]):
         x = c2[p]
         t1 += x
         t2 += x * x
@@ -437,61 +461,52 @@ def _power_sums(c2):
     return t1, t2, t3
 
 
-@njit(cache=True, fastmath=REDUCE)
-def _power_sums_measured(c2):
-    """(sum c2, sum c2^2, sum c2^3, max c2) by vectorised, reassociated sums: for the HCS loop only,
-    whose chain they do not feed (there the energy is a measurement, and the rescaling by a power of
-    two it decides leaves the chain unchanged), unlike the Green-Kubo clock (:func:`_power_sums`)."""
-    n = c2.shape[0]
-    t1 = 0.0
-    t2 = 0.0
-    t3 = 0.0
-    q1 = 0.0
-    for p in range(n):
-        x = c2[p]
-        t1 += x
-        t2 += x * x
-        t3 += x * x * x
-        q1 = max(q1, x)
-    return t1, t2, t3, q1
+@njit(cache=True)
+def squares(v, c2):
+    """One pass: c2[p] = |v_p|^2; returns sum c2 (twice the kinetic energy).
+
+    The sum feeds the time step and the rescaling of the chain, so it is taken in a fixed order
+    (four partial sums, as :func:`_momentum`), not by a reassociated (fast-math) reduction.
+    """
+    n, d = v.shape
+    return _squares_sum(v.reshape(n * d), c2, n, d)
+
+
+@njit(inline="always", cache=True)
+def _keep_top2(x, q1, q2):
+    """The two largest of (x, q1, q2) given q1 >= q2 (x = q1 gives q2 = q1)."""
+    if x > q2:
+        if x > q1:
+            return x, q1
+        return q1, x
+    return q1, q2
 
 
 @njit(cache=True)
-def squares(v, c2):
-    """One pass: c2[p] = |v_p|^2; returns (sum c2, sum c2^2, sum c2^3).
-
-    The sums (the first is the energy, which feeds the time step and the rescaling of the chain)
-    are taken in a fixed order (:func:`_power_sums`), not by reassociated (fast-math) reductions.
-    """
-    n, d = v.shape
-    _squares_into(v.reshape(n * d), c2, n, d)
-    return _power_sums(c2)
-
-
-@njit(cache=True, fastmath=REDUCE)
-def _second(c2, q1):
-    """The second largest entry of c2 >= 0 given the largest, q1 (q1 itself if it is repeated)."""
-    n = c2.shape[0]
-    q2 = 0.0
-    ties = 0
-    for p in range(n):
-        s = c2[p]
-        ties += 1 if s == q1 else 0
-        q2 = max(q2, s if s < q1 else 0.0)
-    return q1 if ties > 1 else q2
-
-
-@njit(cache=True, fastmath=REDUCE)
 def top2(c2):
-    """The two largest entries (q1 >= q2) of c2 >= 0 (two vectorised max passes; q2 = q1 if q1 is repeated).
+    """The two largest entries (q1 >= q2) of c2 >= 0 (q2 = q1 if q1 is repeated): exact whatever the order.
 
-    Maxima are exact whatever the order, so these passes may be vectorised freely.
+    One pass with four running pairs (particles p mod 4, merged at the end); after the first few
+    entries a new candidate is rare, so the branch is predicted and the pass costs about one
+    comparison per particle.
     """
     n = c2.shape[0]
-    q1 = 0.0
-    for p in range(n):
-        q1 = max(q1, c2[p])
-    return q1, _second(c2, q1)
+    a1 = a2 = b1 = b2 = e1 = e2 = f1 = f2 = 0.0
+    m = n - n % 4
+    for p in range(0, m, 4):
+        a1, a2 = _keep_top2(c2[p], a1, a2)
+        b1, b2 = _keep_top2(c2[p + 1], b1, b2)
+        e1, e2 = _keep_top2(c2[p + 2], e1, e2)
+        f1, f2 = _keep_top2(c2[p + 3], f1, f2)
+    q1, q2 = _keep_top2(b1, a1, a2)
+    q1, q2 = _keep_top2(b2, q1, q2)
+    q1, q2 = _keep_top2(e1, q1, q2)
+    q1, q2 = _keep_top2(e2, q1, q2)
+    q1, q2 = _keep_top2(f1, q1, q2)
+    q1, q2 = _keep_top2(f2, q1, q2)
+    for p in range(m, n):
+        q1, q2 = _keep_top2(c2[p], q1, q2)
+    return q1, q2
 
 
 @njit(cache=True)
@@ -554,14 +569,13 @@ def _refresh(v, c2, m12, energy, zero_momentum):
                 c2[p] = a * a + b * b
     else:
         _squares_into(w, c2, n, d)
-    t1, t2, t3, q1 = _power_sums_measured(c2)
+    t1, t2, t3 = _power_sums_measured(c2)
     lam2 = pow2_rescale(v, c2, t1) ** 2
     t1 *= lam2
     t2 *= lam2 * lam2
     t3 *= lam2 * lam2 * lam2
-    q1 *= lam2
     x0 = 2.0 * t1 / (d * n)
-    q2 = _second(c2, q1)
+    q1, q2 = top2(c2)
     m12[0] = math.sqrt(q1)
     m12[1] = math.sqrt(q2)
     energy[0] = 0.5 * t1
@@ -600,26 +614,30 @@ def _pair_g3(v, x0):
 
 
 @njit(cache=True, fastmath=REDUCE)
-def _speed_histogram(c2, x0, dc, hist, work):
-    """hist[b] += number of particles with speed c = |v|/v0 in [b dc, (b + 1) dc); ``work``: scratch (4, bins)."""
+def _speed_histogram(c2, x0, dc, hist, idx, counts):
+    """hist[b] += number of particles with speed c = |v|/v0 in [b dc, (b + 1) dc).
+
+    Scratch: ``idx`` (N,) int32, ``counts`` (4, bins + 1) int64.  A vectorised pass computes the
+    bins (speeds beyond the last bin go to bin ``bins``, not counted), then four interleaved
+    integer counts (particles p mod 4) keep the increments of one bin from waiting on each other.
+    """
     n = c2.shape[0]
     nb = hist.shape[0]
     scale = 1.0 / (x0 * dc * dc)
+    top = float(nb)
     for p in range(n):
-        c2[p] = math.sqrt(c2[p] * scale)      # vectorised; c2 now holds c / dc
-    work[:] = 0.0
+        idx[p] = np.int32(min(math.sqrt(c2[p] * scale), top))
+    counts[:] = 0
     m = n - n % 4
-    for p in range(0, m, 4):                  # four interleaved counts: no store-to-load chain
-        for q in range(4):
-            b = int(c2[p + q])
-            if b < nb:
-                work[q, b] += 1.0
+    for p in range(0, m, 4):
+        counts[0, idx[p]] += 1
+        counts[1, idx[p + 1]] += 1
+        counts[2, idx[p + 2]] += 1
+        counts[3, idx[p + 3]] += 1
     for p in range(m, n):
-        b = int(c2[p])
-        if b < nb:
-            work[0, b] += 1.0
-    for b in range(nb):
-        hist[b] += work[0, b] + work[1, b] + work[2, b] + work[3, b]
+        counts[0, idx[p]] += 1
+    for k in range(nb):
+        hist[k] += (counts[0, k] + counts[1, k]) + (counts[2, k] + counts[3, k])
 
 
 @njit(cache=True)
@@ -634,7 +652,8 @@ def _hcs_replica(v, st, alpha, burn_coll, meas_coll, chunk, dc, out, hist):
     """
     n, d = v.shape
     c2 = np.empty(n)
-    work = np.empty((4, hist.shape[0]))
+    idx = np.empty(n, np.int32)
+    counts = np.empty((4, hist.shape[0] + 1), np.int64)
     m12 = np.zeros(2)
     energy = np.zeros(1)
     acc = np.zeros(2)
@@ -662,7 +681,7 @@ def _hcs_replica(v, st, alpha, burn_coll, meas_coll, chunk, dc, out, hist):
         # the schedule counts the samples of the whole run (out[0] accumulates over calls)
         s4, s6 = _refresh(v, c2, m12, energy, (int(out[0]) + 1) % _CENTER_EVERY == 0)
         x0 = 4.0 * energy[0] / (d * n)
-        _speed_histogram(c2, x0, dc, hist, work)
+        _speed_histogram(c2, x0, dc, hist, idx, counts)
         out[0] += 1.0
         out[1] += s4 / n
         out[2] += s6 / n
