@@ -27,9 +27,12 @@ Usage::
 ``benchmarks/bench_dsmc.py --green-kubo --gk-save-dir DIR`` with the same settings and seeds
 (the analysis is deterministic: the same numbers as ``--run``). Seeds are fixed (grid: 2024 +
 point index in GRID order; N series: 77 + index; the EXTRA runs name theirs), so every run
-reproduces its numbers bit for bit: the chain does not depend on how numba compiled the kernels
+reproduces its chain bit for bit: the chain does not depend on how numba compiled the kernels
 (``docs/dsmc.md``, "The same chain however the kernel was compiled"; the data were recorded after
-that fix, on 2026-12-24).
+that fix, on 2026-12-24).  The measurement passes were reordered after the recording (vectorised
+one-particle moments, the lag products summed per block of rows): a rerun gives the same chains
+and the recorded values to about 1e-14 relative, their error bars to about 1e-12 (checked at
+d = 3 and 2, alpha = 0.9).
 """
 import argparse
 import glob
