@@ -149,3 +149,21 @@ def test_allocator_diagnostic_reports_user_system_and_faults():
     assert m, proc.stdout
     user, system, total = (float(m.group(i)) for i in (1, 2, 3))
     assert user > 0 and system >= 0 and abs(total - user - system) < 0.02
+
+
+@pytest.mark.slow
+def test_dsmc_parts_benchmark_runs(tmp_path_factory):
+    """benchmarks/bench_dsmc_parts.py (the compiled DSMC kernels timed part by part) runs in --quick mode:
+    every part reports a finite positive time, and the bare chain the acceptance of the majorant
+    g_max = m1 + m2 (2-8 candidates per collision at alpha = 0.5 and 0.1: <|g|> is about 1.6 v0 and
+    the two largest speeds at N >= 1000 about 3-4 v0 each). Catches a kernel whose signature the
+    benchmark no longer matches, and a chain that does not collide."""
+    pytest.importorskip("numba")
+    out = _run_quick("bench_dsmc_parts.py", tmp_path_factory)
+    assert out["quick"] is True
+    assert {r["particles"] for r in out["chain"]} == {1000, 10000}
+    for r in out["chain"]:
+        assert 2.0 < r["candidates_per_collision"] < 8.0, r
+        assert 0 < r["ns_per_collision"] < 1e4, r
+    for key, unit in (("hcs_sample", "ns_per_particle"), ("fold", "ns_per_velocity"), ("lag_products", "us_per_sample")):
+        assert out[key] and all(math.isfinite(r[unit]) and r[unit] > 0 for r in out[key]), out[key]
