@@ -80,7 +80,9 @@ FINITE_N = dict(alpha=0.5, dim=3, particles=(250, 1000, 4000, 16000), particle_c
 #: 4000 with equal collisions per replica as its grid point (N x collisions = 2.4e8), and d = 2 alpha = 0.2
 #: the same way (N x collisions = 4.7e8): the finite-N part; and that N = 4000 run of d = 2 alpha = 0.2 twice
 #: more with other seeds, since its two realisations (before and after the kernels' chain was made
-#: independent of how they were compiled, 2026-12-24) differed by 3.8 combined error bars in kappa* and mu*
+#: independent of how they were compiled, 2026-12-24) differed by 3.8 combined error bars in kappa* and mu*;
+#: then four more N = 4000 runs and two more N = 250 runs of that point (seeds 317-322), recording the
+#: single-replica estimates, to measure the scatter of the runs and the distribution of the replicas
 EXTRA = [("finite-N", 2, 1.0, 250, 120000, 16, 300), ("finite-N", 2, 1.0, 4000, 7500, 16, 301),
          ("finite-N", 2, 0.5, 250, 120000, 16, 302), ("finite-N", 2, 0.5, 4000, 7500, 16, 303),
          ("long", 3, 0.5, 1000, 120000, 16, 304), ("long", 2, 0.5, 1000, 120000, 16, 305),
@@ -92,7 +94,10 @@ EXTRA = [("finite-N", 2, 1.0, 250, 120000, 16, 300), ("finite-N", 2, 1.0, 4000, 
          ("basis-4", 2, 0.2, 1000, 470000, 16, 2043, 4),
          ("finite-N", 3, 0.1, 250, 960000, 16, 311), ("finite-N", 3, 0.1, 4000, 60000, 16, 312),
          ("finite-N", 2, 0.2, 250, 1880000, 16, 313), ("finite-N", 2, 0.2, 4000, 117500, 16, 314),
-         ("finite-N", 2, 0.2, 4000, 117500, 16, 315), ("finite-N", 2, 0.2, 4000, 117500, 16, 316)]
+         ("finite-N", 2, 0.2, 4000, 117500, 16, 315), ("finite-N", 2, 0.2, 4000, 117500, 16, 316),
+         ("finite-N", 2, 0.2, 4000, 117500, 16, 317), ("finite-N", 2, 0.2, 4000, 117500, 16, 318),
+         ("finite-N", 2, 0.2, 4000, 117500, 16, 319), ("finite-N", 2, 0.2, 4000, 117500, 16, 320),
+         ("finite-N", 2, 0.2, 250, 1880000, 16, 321), ("finite-N", 2, 0.2, 250, 1880000, 16, 322)]
 TARGET = {"eta": 0.01, "kappa": 0.01, "mu": 0.03}          # relative error bars required
 PA = {"eta": 1.016034, "kappa": 1.025218}                   # Pekeris & Alterman (1957), alpha = 1, d = 3
 COEFFS = ("eta", "kappa", "mu")
@@ -126,11 +131,35 @@ def theory(alpha, d):
     return out
 
 
+def single_replica_values(r):
+    """Each replica of the Green-Kubo run ``r`` analysed on its own at the run's integration windows.
+
+    Returns {coefficient: [value of replica 0, 1, ...]}: the distribution of the replica estimates,
+    whose skewness the jackknife over the replicas does not see (a right-skewed distribution makes
+    most runs' error bars too small and ties a run's error bar to its value).
+    """
+    from granular_transport.dsmc.green_kubo import GreenKuboResult
+    acc = r.accumulators
+    R = np.asarray(acc["info"]).shape[0]
+    out = {c: [] for c in COEFFS}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")      # one replica: no jackknife, and a short run by construction
+        for i in range(R):
+            one = {k: (v if k in ("run_tau", "dt") else np.asarray(v)[i:i + 1]) for k, v in acc.items()}
+            for window, coeffs in ((r.window["eta"], ("eta",)), (r.window["kappa"], ("kappa", "mu"))):
+                x = GreenKuboResult.from_accumulators(one, r.alpha, r.dim, r.particles, window=window,
+                                                      basis=r.metadata["basis"])
+                for c in coeffs:
+                    out[c].append(float(getattr(x, c)))
+    return out
+
+
 def row_of(r, wall=None, workers=None, caught=(), **extra):
     from bench_dsmc import green_kubo_row
     row = green_kubo_row(r, wall=wall, workers=workers, requested_collisions=extra.pop("requested", None),
                          caught=caught)
     row.update(theory(r.alpha, r.dim))
+    row["replica_values"] = single_replica_values(r)
     row.update(extra)
     return row
 
@@ -524,6 +553,96 @@ def _finite_n_fit_text(pts, c):
             f"b/N at N = 1000 is {B / 1000 / conv:+.2%} of {SYM[c]}.")
 
 
+def _skew_kurt(x):
+    """Sample skewness and excess kurtosis of x (moment estimators)."""
+    z = (x - x.mean()) / x.std()
+    return float(np.mean(z ** 3)), float(np.mean(z ** 4) - 3.0)
+
+
+def fit_finite_n_averaged(pts, c, min_runs=4):
+    """fit_finite_n with the runs at one N averaged first: where there are ``min_runs`` or more, their
+    unweighted mean, with the larger of the standard error from their scatter and the one from their
+    jackknife bars (which the skewed replica estimates of kappa*, mu* make too small, and an
+    inverse-variance weighting then leans on the low runs); elsewhere their inverse-variance
+    weighted mean.  With one run per N this is :func:`fit_finite_n`.  Returns a, da, b, db, chi2, dof."""
+    byn = {}
+    for r in pts:
+        byn.setdefault(int(r["particles"]), []).append(r)
+    merged = []
+    for n, rs in sorted(byn.items()):
+        x = np.array([r[c] for r in rs])
+        e = np.array([r[c + "_err"] for r in rs])
+        if len(rs) >= min_runs:
+            m, s = float(x.mean()), max(float(x.std(ddof=1) / math.sqrt(len(x))), float((1 / e ** 2).sum() ** -0.5))
+        else:
+            w = 1 / e ** 2
+            m, s = float((w * x).sum() / w.sum()), float(w.sum() ** -0.5)
+        merged.append({"particles": n, c: m, c + "_err": s})
+    return fit_finite_n(merged, c)
+
+
+def replica_distribution_text(xrows, rows=()):
+    """The realisations of one finite-N point run several times, and the distribution of their single replicas.
+
+    For each (d, alpha, N) of the finite-N series with at least three runs: the unweighted mean of the
+    runs' values with its standard error from their scatter, the inverse-variance weighted mean, the
+    scatter against the error bars (chi2) and the correlation of a run's value with its error bar;
+    over the runs that record them (``replica_values``), the skewness, excess kurtosis and
+    median-to-mean of the single-replica estimates; then, per (d, alpha), the 1/N fit with the runs
+    at each N averaged first (:func:`fit_finite_n_averaged`).
+    """
+    out = []
+    grid = {(int(r["dim"]), r["alpha"]): r for r in rows}
+    fin = [r for r in xrows if r["series"] == "finite-N"]
+    for d, a in sorted({(int(r["dim"]), r["alpha"]) for r in fin}, reverse=True):
+        pts = [r for r in fin if (int(r["dim"]), r["alpha"]) == (d, a)]
+        sizes = sorted({int(r["particles"]) for r in pts})
+        groups = [[r for r in pts if int(r["particles"]) == n] for n in sizes]
+        groups = [g for g in groups if len(g) >= 3]
+        if not groups:
+            continue
+        for runs in groups:
+            parts = []
+            for c in ("kappa", "mu", "eta"):
+                conv = runs[0]["converged"][c]
+                x = np.array([r[c] for r in runs])
+                e = np.array([r[c + "_err"] for r in runs])
+                m, se = float(x.mean()), float(x.std(ddof=1) / math.sqrt(len(x)))
+                wts = 1 / e ** 2
+                wm = float((wts * x).sum() / wts.sum())
+                chi2 = float((wts * (x - wm) ** 2).sum())
+                txt = (f"{SYM[c]} mean {m:.4f} ± {se:.4f} ({m / conv - 1:+.1%} from the converged {conv:.4f}), weighted "
+                       f"mean {wm:.4f}, χ² = {chi2:.1f} for {len(x) - 1} d.o.f."
+                       + (f", correlation of a run's value with its error bar {float(np.corrcoef(x, e)[0, 1]):+.2f}"
+                          if len(x) >= 4 else ""))
+                reps = [v for r in runs if "replica_values" in r for v in r["replica_values"][c]]
+                if len(reps) >= 32:
+                    v = np.array(reps)
+                    sk, ku = _skew_kurt(v)
+                    txt += (f"; {len(v)} single-replica estimates: skewness {sk:+.2f}, excess kurtosis {ku:+.2f}, "
+                            f"median {float(np.median(v)) / v.mean() - 1:+.1%} from their mean")
+                parts.append(txt)
+            out.append(f"- d = {d}, α = {a}, N = {int(runs[0]['particles'])}, {len(runs)} runs (seeds "
+                       + ", ".join(str(int(r["seed"])) for r in runs) + "): " + "; ".join(parts) + ".")
+        pts = pts + ([grid[(d, a)]] if (d, a) in grid else [])
+        r4 = next((r for r in xrows if r["series"] == "basis-4" and (int(r["dim"]), r["alpha"]) == (d, a)), None)
+        if len({int(r["particles"]) for r in pts}) < 3:
+            continue
+        fits = []
+        for c in ("kappa", "mu", "eta"):
+            A, dA, B, dB, chi2, dof = fit_finite_n_averaged(pts, c)
+            conv = pts[0]["converged"][c]
+            txt = (f"{SYM[c]}: a = {A:.4f} ± {dA:.4f} ({A / conv - 1:+.1%}, {fmt_z((A - conv) / dA)} σ), "
+                   f"b = {B:.1f} ± {dB:.1f}, χ² = {chi2:.1f} ({dof} d.o.f.)")
+            if r4 is not None:
+                step = r4["basis_check"]["4"][c] / r4["basis_check"]["3"][c] - 1
+                txt += f", {fmt_z((A * (1 + step) - conv) / dA)} σ with the K = 3 → 4 step ({step:+.2%})"
+            fits.append(txt)
+        out.append(f"- d = {d}, α = {a}: the 1/N fit with the runs at each N averaged first (where there are four "
+                   f"or more runs, the error from their scatter, or from their bars if larger): " + "; ".join(fits) + ".")
+    return "\n".join(out)
+
+
 def strong_finite_n(xrows, rows, amax=0.2):
     """{(d, alpha): {c: (a, da, b, db, converged)}} of the finite-N series at alpha <= amax (grid point included)."""
     grid = {(int(r["dim"]), r["alpha"]): r for r in rows}
@@ -531,8 +650,8 @@ def strong_finite_n(xrows, rows, amax=0.2):
     for d, a in sorted({(int(r["dim"]), r["alpha"]) for r in xrows if r["series"] == "finite-N" and r["alpha"] <= amax}):
         pts = [r for r in xrows if r["series"] == "finite-N" and int(r["dim"]) == d and r["alpha"] == a]
         pts += [grid[(d, a)]] if (d, a) in grid else []
-        if len(pts) >= 3:
-            out[(d, a)] = {c: fit_finite_n(pts, c)[:4] + (pts[0]["converged"][c],) for c in COEFFS}
+        if len({int(r["particles"]) for r in pts}) >= 3:
+            out[(d, a)] = {c: fit_finite_n_averaged(pts, c)[:4] + (pts[0]["converged"][c],) for c in COEFFS}
     return out
 
 
@@ -553,7 +672,8 @@ def strong_text(xrows, rows, c):
     parts, agree, rel = [], True, []
     for (d, a), f in fits.items():
         A, dA, B, dB, conv = f[c]
-        txt = (f"at d = {d}, α = {a} the N series (N = 250, 1000, 4000 at equal collisions; further runs) gives "
+        txt = (f"at d = {d}, α = {a} the N series (N = 250, 1000, 4000 at equal collisions; further runs; the runs at "
+               f"one N averaged first) gives "
                f"b = {B:.1f} ± {dB:.1f}, {B / 1000 / conv:+.2%} at N = 1000, and extrapolates (K = 3) to "
                f"{A:.4f} ± {dA:.4f}, {fmt_z((A - conv) / dA)} σ from the converged value")
         z = (A - conv) / dA
@@ -569,8 +689,8 @@ def strong_text(xrows, rows, c):
             f"{_band([abs(x) for x in steps], 2)} at the α ≤ 0.2 reruns (Strong dissipation, below), "
             f"{_band_x(shrink)} times less than K = 2 → 3. "
             + ("So the finite-N bias, which grows with the dissipation, and the remainder of the K = 3 basis "
-               "account for the deficit within the error bars, and the extrapolation confirms the converged value "
-               f"to within its error bar ({_band(rel)}); "
+               "account for the deficit within two error bars, and the extrapolation confirms the converged value "
+               f"to within two of its error bars (one error bar: {_band(rel)}); "
                + ("only this one point has been" if len(fits) == 1 else f"only these {len(fits)} points have been")
                + " extrapolated in N."
                if agree else
@@ -714,6 +834,19 @@ def extra_text(xrows, rows, nrows=()):
                  + ", ".join(f"{conv + b3 / r['particles']:.4f} ({fmt_z((r['eta'] - conv - b3 / r['particles']) / r['eta_err'])} σ)"
                              for r in sorted(pts, key=lambda r: r["particles"])) + " at these N." if b3 is not None else "")
               + " " + _finite_n_fit_text(pts, "kappa") + (" " + _finite_n_fit_text(pts, "mu") if a < 1 else ""))
+    dist = replica_distribution_text(xrows, rows)
+    if dist:
+        w(dist)
+        w("")
+        w("**Reading (several runs of one point).** Where the single-replica estimates are strongly right-skewed "
+          "(κ*, μ* at N = 4000 above; η* is not), a run of 16 replicas usually misses the rare large values: its "
+          "value comes out low and its jackknife bar too small, and the runs that catch one come out high with a "
+          "large bar, hence the positive correlation of value and error bar and χ² above the degrees of freedom. "
+          "An inverse-variance weighted mean or fit then leans on the low runs. So several runs at one N are "
+          "averaged without weights (error from their scatter, or from their bars if larger) before the 1/N fit. "
+          "The skewness falls with the scaled run time of a replica: at equal collisions per replica a replica of "
+          "N = 250 runs 16 times as long as one of N = 4000.")
+        w("")
     for r in xrows:
         if r["series"] != "long" or (int(r["dim"]), r["alpha"]) not in grid:
             continue

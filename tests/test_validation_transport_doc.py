@@ -144,3 +144,39 @@ def test_no_link_to_the_removed_draft():
     out = subprocess.run(["git", "grep", "-n", name], cwd=REPO, capture_output=True, text=True)
     assert out.stdout == "", out.stdout
     assert not os.path.exists(os.path.join(REPO, "docs", name + ".md"))
+
+
+def test_repeated_runs_and_their_replicas_are_the_recorded_data():
+    """The d = 2, alpha = 0.2, N = 4000 runs repeated with several seeds: the rendered unweighted mean of
+    kappa* and the skewness of its single-replica estimates are recomputed here from the JSON (numpy
+    mean and the third standardised moment), and the averaged 1/N fit reduces to the plain one where
+    each N has one run. Catches a text not regenerated after new runs, a weighted mean passed off as
+    the unweighted one, and replicas of another point pooled in."""
+    runs = [r for r in _rows(DATA_X) if r["series"] == "finite-N" and int(r["dim"]) == 2 and r["alpha"] == 0.2
+            and int(r["particles"]) == 4000]
+    assert len(runs) >= 4
+    x = np.array([r["kappa"] for r in runs])
+    reps = np.array([v for r in runs if "replica_values" in r for v in r["replica_values"]["kappa"]])
+    assert len(reps) == 16 * sum("replica_values" in r for r in runs) >= 32
+    z = (reps - reps.mean()) / reps.std()
+    line = next(line for line in _section().splitlines() if line.startswith("- d = 2, α = 0.2, N = 4000,"))
+    assert f"κ* mean {x.mean():.4f} ± {x.std(ddof=1) / math.sqrt(len(x)):.4f}" in line, line
+    assert f"skewness {np.mean(z ** 3):+.2f}" in line, line
+    # the single-replica estimates straddle the run values: their mean is not below the lowest run
+    assert reps.mean() > x.min()
+    import importlib.util
+    spec = importlib.util.spec_from_file_location("mvt", os.path.join(REPO, "scripts", "make_validation_transport.py"))
+    mvt = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mvt)
+    one_each = [r for r in _rows(DATA_X) if r["series"] == "finite-N" and int(r["dim"]) == 3 and r["alpha"] == 0.1]
+    assert len({int(r["particles"]) for r in one_each}) == len(one_each) >= 2
+    for c in ("eta", "kappa", "mu"):
+        assert np.allclose(mvt.fit_finite_n_averaged(one_each, c), mvt.fit_finite_n(one_each, c), rtol=1e-12, atol=1e-12)
+    # four runs at one N: the unweighted mean, with the larger of the two standard errors
+    fake = [dict(particles=n, kappa=v, kappa_err=e) for n, v, e in
+            ((250, 1.0, 0.01), (1000, 1.1, 0.01), (4000, 1.2, 0.01), (4000, 1.4, 0.05), (4000, 1.3, 0.01), (4000, 1.5, 0.01))]
+    merged_mean = np.mean([1.2, 1.4, 1.3, 1.5])
+    direct = mvt.fit_finite_n([dict(particles=250, kappa=1.0, kappa_err=0.01), dict(particles=1000, kappa=1.1, kappa_err=0.01),
+                               dict(particles=4000, kappa=merged_mean, kappa_err=np.std([1.2, 1.4, 1.3, 1.5], ddof=1) / 2)],
+                              "kappa")
+    assert np.allclose(mvt.fit_finite_n_averaged(fake, "kappa"), direct, rtol=1e-12)
