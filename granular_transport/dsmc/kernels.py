@@ -405,36 +405,26 @@ def _squares_sum(w, c2, n, d):
     """c2[p] = |v_p|^2 from the flat velocities ``w``; returns sum c2, in a fixed order (as :func:`_momentum`)."""
     m = n - n % 4
     a0 = a1 = a2 = a3 = 0.0
-    if d == 3:
-        for p in range(0, m, 4):
-            q = 3 * p
+    for p in range(0, m, 4):
+        q = d * p
+        if d == 3:     # loop-invariant: the compiler unswitches it
             x0 = w[q] * w[q] + w[q + 1] * w[q + 1] + w[q + 2] * w[q + 2]
             x1 = w[q + 3] * w[q + 3] + w[q + 4] * w[q + 4] + w[q + 5] * w[q + 5]
             x2 = w[q + 6] * w[q + 6] + w[q + 7] * w[q + 7] + w[q + 8] * w[q + 8]
             x3 = w[q + 9] * w[q + 9] + w[q + 10] * w[q + 10] + w[q + 11] * w[q + 11]
-            c2[p] = x0
-            c2[p + 1] = x1
-            c2[p + 2] = x2
-            c2[p + 3] = x3
-            a0 += x0
-            a1 += x1
-            a2 += x2
-            a3 += x3
-    else:
-        for p in range(0, m, 4):
-            q = 2 * p
+        else:
             x0 = w[q] * w[q] + w[q + 1] * w[q + 1]
             x1 = w[q + 2] * w[q + 2] + w[q + 3] * w[q + 3]
             x2 = w[q + 4] * w[q + 4] + w[q + 5] * w[q + 5]
             x3 = w[q + 6] * w[q + 6] + w[q + 7] * w[q + 7]
-            c2[p] = x0
-            c2[p + 1] = x1
-            c2[p + 2] = x2
-            c2[p + 3] = x3
-            a0 += x0
-            a1 += x1
-            a2 += x2
-            a3 += x3
+        c2[p] = x0
+        c2[p + 1] = x1
+        c2[p + 2] = x2
+        c2[p + 3] = x3
+        a0 += x0
+        a1 += x1
+        a2 += x2
+        a3 += x3
     t1 = (a0 + a1) + (a2 + a3)
     for p in range(m, n):
         x = 0.0
