@@ -6,8 +6,9 @@ Python call per repetition), on one thread, with random input of the sizes the r
 
 - the bare collision chain (``kernels._hcs_chunk``: candidates, collisions, bounds), ns per collision
   and candidates per collision, d = 3, alpha = 0.5 and 0.1, N = 1000, 10^4, 5·10^4;
-- the measurements of one HCS sample (``_refresh`` with and without the momentum zeroing, the speed
-  histogram, the pair |g|^3 estimator), ns per particle; one sample every N/4 collisions at the
+- the measurements of one HCS sample (``_refresh``, the momentum zeroed at every fourth as in the
+  run, the speed histogram, the pair |g|^3 estimator) and those passes one by one, ns per particle
+  (the bare chain is timed with its refreshes subtracted); one sample every N/4 collisions at the
   default ``sample_every = 0.5``, so x ns per particle per sample cost 4x ns per collision;
 - the Green-Kubo refresh every 1/nu0 (energy and |v|^2, the speed bounds, the one-particle moments,
   the centring), ns per particle; about 0.62 N collisions per refresh at N = 1000;
@@ -41,18 +42,22 @@ from numba import njit  # noqa: E402
 from granular_transport.dsmc import gk_kernels, kernels  # noqa: E402
 
 
+#: The HCS run's schedule: the momentum is zeroed at every ``EVERY``-th refresh.
+EVERY = kernels._CENTER_EVERY
+
+
 @njit
 def _chain(v, st, alpha, n_coll, m12, energy, acc, dirs, dpos, c2, reps):
     for r in range(reps):
         kernels._hcs_chunk(v, st, alpha, n_coll, m12, energy, acc, dirs, dpos)
-        kernels._refresh(v, c2, m12, energy, r % 4 == 0)
+        kernels._refresh(v, c2, m12, energy, r % EVERY == 0)
 
 
 @njit
-def _hcs_sample(v, c2, m12, energy, hist, idx, counts, zero_momentum, reps):
+def _hcs_sample(v, c2, m12, energy, hist, idx, counts, zero_every, reps):
     s = 0.0
     for r in range(reps):
-        a, b = kernels._refresh(v, c2, m12, energy, zero_momentum)
+        a, b = kernels._refresh(v, c2, m12, energy, zero_every > 0 and r % zero_every == 0)
         x0 = 4.0 * energy[0] / (v.shape[0] * v.shape[1])
         kernels._speed_histogram(c2, x0, 0.05, hist, idx, counts)
         s += kernels._pair_g3(v, x0) + a
@@ -60,10 +65,11 @@ def _hcs_sample(v, c2, m12, energy, hist, idx, counts, zero_momentum, reps):
 
 
 @njit
-def _refresh_only(v, c2, m12, energy, zero_momentum, reps):
+def _refresh_only(v, c2, m12, energy, zero_every, reps):
+    """``reps`` refreshes, the momentum zeroed at every ``zero_every``-th (never if 0)."""
     s = 0.0
     for r in range(reps):
-        a, b = kernels._refresh(v, c2, m12, energy, zero_momentum)
+        a, b = kernels._refresh(v, c2, m12, energy, zero_every > 0 and r % zero_every == 0)
         s += a
     return s
 
@@ -165,14 +171,14 @@ def chain_rates(repeat, sizes, scale):
             a0 = acc[0]
             _chain(v, st, alpha, chunk, m12, energy, acc, dirs, dpos, c2, reps)
             cand = (acc[0] - a0) / (chunk * reps)
-            refresh, _ = _median_time(lambda: _refresh_only(v, c2, m12, energy, False, reps), repeat)
+            refresh, _ = _median_time(lambda: _refresh_only(v, c2, m12, energy, EVERY, reps), repeat)
             per = 1e9 / (chunk * reps)
             rows.append(dict(part="chain", dim=3, alpha=alpha, particles=n, ns_per_collision=(med - refresh) * per,
                              best=(best - refresh) * per, candidates_per_collision=cand))
     return rows
 
 
-def hcs_sample_costs(repeat, sizes, scale):
+def pass_costs(repeat, sizes, scale):
     rows = []
     for n in sizes:
         v = _gas(n, 3)
@@ -185,9 +191,9 @@ def hcs_sample_costs(repeat, sizes, scale):
         reps = max(1, int(20_000_000 * scale) // n)
         per = 1e9 / (n * reps)
         for name, fn in (("HCS sample (refresh, histogram, |g|^3)",
-                          lambda: _hcs_sample(v, c2, m12, energy, hist, idx, counts, False, reps)),
-                         ("HCS refresh", lambda: _refresh_only(v, c2, m12, energy, False, reps)),
-                         ("HCS refresh with momentum zeroing", lambda: _refresh_only(v, c2, m12, energy, True, reps)),
+                          lambda: _hcs_sample(v, c2, m12, energy, hist, idx, counts, EVERY, reps)),
+                         ("HCS refresh", lambda: _refresh_only(v, c2, m12, energy, 0, reps)),
+                         ("HCS refresh with momentum zeroing", lambda: _refresh_only(v, c2, m12, energy, 1, reps)),
                          ("|v|^2 and energy (squares)", lambda: _squares_only(v, c2, reps)),
                          ("speed histogram (with squares)", lambda: _histogram_only(v, c2, hist, idx, counts, reps)),
                          ("pair |g|^3", lambda: _g3_only(v, reps)),
@@ -236,12 +242,12 @@ def main(argv=None):
     kernels.set_workers(1)
     sizes, scale = ((1000, 10000), 0.02) if args.quick else ((1000, 10000, 50000), 1.0)
     out = {"quick": args.quick, "chain": chain_rates(args.repeat, sizes, scale),
-           "hcs_sample": hcs_sample_costs(args.repeat, sizes, scale),
+           "passes": pass_costs(args.repeat, sizes, scale),
            "fold": fold_costs(args.repeat, scale), "lag_products": lag_costs(args.repeat, scale)}
     for r in out["chain"]:
         print(f"chain d=3 alpha={r['alpha']} N={r['particles']:6d}: {r['ns_per_collision']:.1f} ns per collision "
               f"(best {r['best']:.1f}), {r['candidates_per_collision']:.2f} candidates per collision")
-    for r in out["hcs_sample"]:
+    for r in out["passes"]:
         print(f"{r['part']:40s} N={r['particles']:6d}: {r['ns_per_particle']:.2f} ns per particle (best {r['best']:.2f})")
     for r in out["fold"]:
         print(f"fold d={r['dim']} K={r['basis']}: {r['ns_per_velocity']:.2f} ns per logged velocity (best {r['best']:.2f})")

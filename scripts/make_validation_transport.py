@@ -146,11 +146,12 @@ def single_replica_values(r):
         warnings.simplefilter("ignore")      # one replica: no jackknife, and a short run by construction
         for i in range(R):
             one = {k: (v if k in ("run_tau", "dt") else np.asarray(v)[i:i + 1]) for k, v in acc.items()}
-            for window, coeffs in ((r.window["eta"], ("eta",)), (r.window["kappa"], ("kappa", "mu"))):
+            for window in sorted({r.window[c] for c in COEFFS}):     # kappa* and mu* share theirs
                 x = GreenKuboResult.from_accumulators(one, r.alpha, r.dim, r.particles, window=window,
                                                       basis=r.metadata["basis"])
-                for c in coeffs:
-                    out[c].append(float(getattr(x, c)))
+                for c in COEFFS:
+                    if r.window[c] == window:
+                        out[c].append(float(getattr(x, c)))
     return out
 
 

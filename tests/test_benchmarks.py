@@ -165,5 +165,5 @@ def test_dsmc_parts_benchmark_runs(tmp_path_factory):
     for r in out["chain"]:
         assert 2.0 < r["candidates_per_collision"] < 8.0, r
         assert 0 < r["ns_per_collision"] < 1e4, r
-    for key, unit in (("hcs_sample", "ns_per_particle"), ("fold", "ns_per_velocity"), ("lag_products", "us_per_sample")):
+    for key, unit in (("passes", "ns_per_particle"), ("fold", "ns_per_velocity"), ("lag_products", "us_per_sample")):
         assert out[key] and all(math.isfinite(r[unit]) and r[unit] > 0 for r in out[key]), out[key]

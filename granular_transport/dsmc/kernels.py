@@ -217,7 +217,7 @@ def renormalise(v, c2):
     w = v.reshape(n * d)
     for p in range(n * d):
         w[p] *= lam
-    squares(v, c2)
+    _squares_into(w, c2, n, d)
     q1, q2 = top2(c2)
     return math.sqrt(q1), math.sqrt(q2)
 
