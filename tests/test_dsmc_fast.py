@@ -329,6 +329,12 @@ def test_kernel_reductions_against_numpy():
         c = rng.integers(0, 5, n).astype(float) if t % 2 else rng.random(n)
         top = np.sort(c)[::-1]
         assert kernels.top2(c) == (top[0], top[1]), c
+    for n in (1000, 1003):           # long enough for the vectorised passes, with and without a remainder
+        c = rng.random(n) ** 4
+        for ties in ((), (3,), (5, 998)):
+            c[list(ties)] = 2.0
+            top = np.sort(c)[::-1]
+            assert kernels.top2(c) == (top[0], top[1]), (n, ties)
     # the HCS speed histogram: bins [b dc, (b + 1) dc) of c = |v|/v0, speeds beyond the last bin not counted
     for n in (5, 8, 403):
         c2 = rng.random(n) * 9.0

@@ -462,41 +462,45 @@ def squares(v, c2):
     return _squares_sum(v.reshape(n * d), c2, n, d)
 
 
-@njit(inline="always", cache=True)
-def _keep_top2(x, q1, q2):
-    """The two largest of (x, q1, q2) given q1 >= q2 (x = q1 gives q2 = q1)."""
-    if x > q2:
-        if x > q1:
-            return x, q1
-        return q1, x
-    return q1, q2
+@njit(cache=True)
+def _bits_max(bits):
+    """The largest entry of an int64 array (0 if all are negative)."""
+    q = np.int64(0)
+    for p in range(bits.shape[0]):
+        x = bits[p]
+        q = x if x > q else q
+    return q
+
+
+@njit(cache=True)
+def _bits_below(bits, q1):
+    """The largest entry below ``q1`` (0 if none) and the number of entries equal to ``q1``."""
+    q = np.int64(0)
+    k = 0
+    for p in range(bits.shape[0]):
+        x = bits[p]
+        y = x if x < q1 else np.int64(0)
+        q = y if y > q else q
+        k += 1 if x == q1 else 0
+    return q, k
 
 
 @njit(cache=True)
 def top2(c2):
     """The two largest entries (q1 >= q2) of c2 >= 0 (q2 = q1 if q1 is repeated): exact whatever the order.
 
-    One pass with four running pairs (particles p mod 4, merged at the end); after the first few
-    entries a new candidate is rare, so the branch is predicted and the pass costs about one
-    comparison per particle.
+    Two passes over the bit patterns of the entries read as int64 (for non-negative doubles that
+    order is the order of the values, so the result is the same number bit for bit): the maximum,
+    then the maximum of the entries below it and the number of entries equal to it.  Integer
+    maximum reductions vectorise, floating-point ones do not here (about 0.2 instead of 1.2 ns per
+    particle for one branchy pass, ``benchmarks/bench_dsmc_parts.py``).
     """
-    n = c2.shape[0]
-    a1 = a2 = b1 = b2 = e1 = e2 = f1 = f2 = 0.0
-    m = n - n % 4
-    for p in range(0, m, 4):
-        a1, a2 = _keep_top2(c2[p], a1, a2)
-        b1, b2 = _keep_top2(c2[p + 1], b1, b2)
-        e1, e2 = _keep_top2(c2[p + 2], e1, e2)
-        f1, f2 = _keep_top2(c2[p + 3], f1, f2)
-    q1, q2 = _keep_top2(b1, a1, a2)
-    q1, q2 = _keep_top2(b2, q1, q2)
-    q1, q2 = _keep_top2(e1, q1, q2)
-    q1, q2 = _keep_top2(e2, q1, q2)
-    q1, q2 = _keep_top2(f1, q1, q2)
-    q1, q2 = _keep_top2(f2, q1, q2)
-    for p in range(m, n):
-        q1, q2 = _keep_top2(c2[p], q1, q2)
-    return q1, q2
+    bits = c2.view(np.int64)
+    q1 = _bits_max(bits)
+    q2, k = _bits_below(bits, q1)
+    if k > 1:
+        q2 = q1
+    return np.int64(q1).view(np.float64), np.int64(q2).view(np.float64)
 
 
 @njit(cache=True)
