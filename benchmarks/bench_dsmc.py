@@ -14,7 +14,10 @@ Measures
    one thread) at the settings of the validation grid (N = 1000, basis K = 3, dt = 0.2) for
    alpha = 1, 0.5, 0.1 and d = 3, 2 (target >= 1e7 on one core), and the same with the default
    settings (N = 2000, K = 2);
-4. with ``--green-kubo``: Green-Kubo points (``dsmc.transport`` against ``transport`` with methods
+4. the machine itself: ns per step of a fixed compiled reference loop (:func:`reference_step_ns`,
+   defined here and never changed, so that a slower machine can be told from slower code), at the
+   start and at the end of the run;
+5. with ``--green-kubo``: Green-Kubo points (``dsmc.transport`` against ``transport`` with methods
    radial, first-sonine, modified-sonine), one JSON line per point; the validation of
    docs/validation.md ("Transport coefficients by Green-Kubo DSMC") is run and rendered by
    scripts/make_validation_transport.py with the same row format.
@@ -72,6 +75,49 @@ def collisions_per_second(repeat):
             print(f"{backend:5s} threads={threads} d={dim} N={particles:6d} R={replicas}: "
                   f"{wall:.3g} collisions/s (median wall), {cpu:.3g} per CPU second", flush=True)
     return rows
+
+
+#: Length of the reference loop's array: 150000 doubles, 1.2 MB, the size of the velocities at N = 5·10^4 (d = 3).
+REFERENCE_SIZE = 150_000
+
+
+def reference_step_ns(repeat=5, steps=20_000_000):
+    """Median ns per step of a fixed compiled loop: the speed of the machine, not of the package.
+
+    Each step draws an index from a xorshift generator, reads that entry of a fixed random array of
+    :data:`REFERENCE_SIZE` doubles (1.2 MB, more than one core's L2 cache here, like the velocities
+    at N = 5·10^4) and adds its square root when it exceeds 0.8 (a branch taken one time in five,
+    like the acceptance of a candidate pair): the kind of work the collision chain does.  The loop
+    is defined in this script and is the same in every revision, so its figure moves only with the
+    machine (clock, other jobs, cache sharing); a DSMC rate that moves with it is the machine, one
+    that moves against it is the code.
+    """
+    import math
+
+    from numba import njit, uint64
+
+    @njit(cache=False)
+    def loop(x, steps):
+        r = uint64(0x9E3779B97F4A7C15)
+        n = uint64(x.shape[0])
+        s = 0.0
+        for _ in range(steps):
+            r ^= r << uint64(13)
+            r ^= r >> uint64(7)
+            r ^= r << uint64(17)
+            y = x[((r >> uint64(32)) * n) >> uint64(32)]
+            if y > 0.8:
+                s += math.sqrt(y)
+        return s
+
+    x = np.random.default_rng(20261225).random(REFERENCE_SIZE)
+    loop(x, 1000)     # compile
+    times = []
+    for _ in range(repeat):
+        t0 = time.process_time()
+        loop(x, steps)
+        times.append((time.process_time() - t0) / steps * 1e9)
+    return float(np.median(times))
 
 
 GK_RATE_POINTS = ((3, 1.0), (3, 0.5), (3, 0.1), (2, 1.0), (2, 0.5), (2, 0.1))
@@ -257,12 +303,18 @@ def main(argv=None):
                 processor=platform.processor() or platform.machine(), cpus=os.cpu_count(),
                 date=time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()))
     print("machine:", info, flush=True)
+    ref = [reference_step_ns()] if dsmc.numba_available() else []
+    if ref:
+        print(f"reference loop: {ref[0]:.3f} ns per step", flush=True)
     rows = collisions_per_second(args.repeat)
     t = time_to_a2()
     gk = green_kubo_rates(args.repeat) if dsmc.numba_available() else []
+    if ref:
+        ref.append(reference_step_ns())
+        print(f"reference loop at the end: {ref[1]:.3f} ns per step", flush=True)
     if args.json:
         with open(args.json, "w") as fh:
-            json.dump(dict(info=info, throughput=rows, time_to_a2=t, green_kubo=gk), fh, indent=2)
+            json.dump(dict(info=info, throughput=rows, time_to_a2=t, green_kubo=gk, reference_ns=ref), fh, indent=2)
     ok = (min(r["collisions_per_second"] for r in rows[:3]) >= 1e6 and t["wall_time"] < 60 and t["a2_err"] <= 0.001
           and all(r["collisions_per_cpu_second"] >= 1e7 for r in rows
                   if r["backend"] == "numba" and r["workers"] == 1 and r["particles"] == 10000)

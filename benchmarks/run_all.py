@@ -409,6 +409,16 @@ fresh subprocess: `tracemalloc` peak (numpy reports its buffers to tracemalloc) 
 }
 
 
+def _reference_text(ref):
+    """The sentence on bench_dsmc.py's fixed reference loop (its ns per step at the start and the end of the run)."""
+    if not ref:
+        return "Reference loop: not measured (numba not installed, or a run from before it existed).\n"
+    return (f"Reference loop (`reference_step_ns` in `bench_dsmc.py`: a fixed compiled loop of random reads "
+            f"of a 1.2 MB array, the same in every revision, so it measures the machine, not the code): "
+            f"{' ns per step at the start, '.join(f'{x:.3f}' for x in ref)} ns per step"
+            f"{' at the end' if len(ref) > 1 else ''}. Compare it across runs before comparing their rates.\n")
+
+
 def _dsmc_section(data):
     if data is None:
         return "## DSMC\n\nNot run (`--no-dsmc`); see `benchmarks/bench_dsmc.py`.\n"
@@ -419,6 +429,7 @@ def _dsmc_section(data):
              "runs of `dsmc.transport` on one thread (target ≥ 10⁷ collisions per CPU second), and the wall "
              "time to a2 at α = 0.5, d = 3 with a standard error ≤ 0.001 (target < 1 min).\n",
              f"Load average before / after: {data.get('loadavg_before')} / {data.get('loadavg_after')}.\n",
+             _reference_text(data.get("reference_ns")),
              "| backend | threads | d | particles | replicas | collisions/s (wall) | per CPU second | best per CPU "
              "second | ratio to numpy | target | status |", "|---|---|---|---|---|---|---|---|---|---|---|"]
     rows = data.get("throughput", [])
@@ -601,6 +612,11 @@ def main(argv=None):
         print(f"wrote {output}", flush=True)
         return 0
     if args.dsmc_only:
+        if not os.path.exists(output):
+            p.error(f"--output {output}: no such file (--dsmc-only replaces the DSMC section of an existing page)")
+        with open(output, encoding="utf-8") as fh:
+            if "## DSMC\n" not in fh.read():
+                p.error(f"--output {output}: the page has no '## DSMC' section to replace")
         dsmc = run_dsmc()
         replace_dsmc_section(output, _dsmc_section(dsmc))
         print(f"wrote the DSMC section of {output}", flush=True)

@@ -167,3 +167,30 @@ def test_dsmc_parts_benchmark_runs(tmp_path_factory):
         assert 0 < r["ns_per_collision"] < 1e4, r
     for key, unit in (("passes", "ns_per_particle"), ("fold", "ns_per_velocity"), ("lag_products", "us_per_sample")):
         assert out[key] and all(math.isfinite(r[unit]) and r[unit] > 0 for r in out[key]), out[key]
+
+
+def test_dsmc_section_reports_the_reference_loop(tmp_path):
+    """The DSMC section of docs/performance.md states the reference loop of bench_dsmc.py (the
+    machine's speed) next to the rates, and says so when a run lacks it; the loop itself returns a
+    finite positive time per step.  ``run_all.py --dsmc-only`` refuses a page it cannot update
+    before it measures anything (exit 2, nothing written)."""
+    run_all = _load("run_all.py")
+    data = {"throughput": [], "green_kubo": [], "reference_ns": [5.125, 5.5]}
+    text = run_all._dsmc_section(data)
+    assert "5.125 ns per step at the start, 5.500 ns per step at the end" in text
+    assert "Reference loop: not measured" in run_all._dsmc_section(dict(data, reference_ns=[]))
+    missing = tmp_path / "none.md"
+    env = dict(os.environ, PYTHONPATH=REPO + os.pathsep + os.environ.get("PYTHONPATH", ""))
+    proc = subprocess.run([sys.executable, os.path.join(BENCH, "run_all.py"), "--dsmc-only", "--output", str(missing)],
+                          capture_output=True, text=True, env=env, cwd=REPO, timeout=120)
+    assert proc.returncode == 2 and "no such file" in proc.stderr and not missing.exists(), proc.stderr
+    page = tmp_path / "page.md"
+    page.write_text("# Performance\n", encoding="utf-8")
+    proc = subprocess.run([sys.executable, os.path.join(BENCH, "run_all.py"), "--dsmc-only", "--output", str(page)],
+                          capture_output=True, text=True, env=env, cwd=REPO, timeout=120)
+    assert proc.returncode == 2 and "no '## DSMC' section" in proc.stderr, proc.stderr
+    assert page.read_text(encoding="utf-8") == "# Performance\n"
+    pytest.importorskip("numba")
+    bench = _load("bench_dsmc.py")
+    ns = bench.reference_step_ns(repeat=1, steps=100_000)
+    assert math.isfinite(ns) and 0 < ns < 1e3
