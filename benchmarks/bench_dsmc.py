@@ -7,7 +7,9 @@ Measures
    (target >= 1e6/s) and, when numba is installed, ``numba`` on one thread (target >= 1e7/s)
    and on all cores. Medians of ``--repeat`` runs, burn-in included in the count; the rate per
    CPU second (``time.process_time``) is given too, since it is less sensitive to other jobs on
-   the machine. The numba compilation is done (and cached) before timing;
+   the machine. The numba compilation is done (and cached) before timing.  The repeats run round
+   robin over the sizes (and in 3. over the points), so that a slow spell of the shared machine
+   costs every configuration a repeat or two rather than all the repeats of one;
 2. the wall time to obtain a2 at alpha = 0.5 (d = 3) with a standard error of 0.001 or less
    (target: under a minute), counting a short pilot run that sizes the main run;
 3. collisions per CPU second of :func:`granular_transport.dsmc.transport` (the Green-Kubo runs, numba,
@@ -62,10 +64,17 @@ def collisions_per_second(repeat):
         configs += [("numba", 1), ("numba", None)]
     rows = []
     for backend, workers in configs:
+        # the numba loop is ~10x faster: give it 10x the collisions so timings are not too short
+        coll = 10 if backend == "numpy" else 100
+        # round robin over the sizes, so that a slow spell of the shared machine (seconds to tens of
+        # seconds) costs each size one or two of its repeats instead of all of one size's
+        runs_of = {size: [] for size in SIZES}
+        for k in range(repeat):
+            for size in SIZES:
+                dim, particles, replicas = size
+                runs_of[size].append(_rate(backend, workers, dim, particles, replicas, seed=k, collisions=coll))
         for dim, particles, replicas in SIZES:
-            # the numba loop is ~10x faster: give it 10x the collisions so timings are not too short
-            coll = 10 if backend == "numpy" else 100
-            runs = [_rate(backend, workers, dim, particles, replicas, seed=k, collisions=coll) for k in range(repeat)]
+            runs = runs_of[(dim, particles, replicas)]
             wall = float(np.median([x[0] for x in runs]))
             cpu = float(np.median([x[1] for x in runs]))
             threads = 1 if backend == "numpy" else (workers or os.cpu_count())   # the numpy rounds use one thread
@@ -132,24 +141,26 @@ def green_kubo_rates(repeat, collisions=3000):
     import warnings
     dsmc.transport(0.5, 3, particles=200, collisions=50, replicas=2, seed=0, workers=1)   # compile / load cache
     rows = []
-    configs = [dict(particles=1000, basis=3, label="validation settings")] + \
-              [dict(particles=2000, basis=2, label="defaults")]
-    for cfg in configs:
-        for d, alpha in GK_RATE_POINTS if cfg["label"] == "validation settings" else ((3, 0.5), (2, 0.5)):
-            rates = []
-            for k in range(repeat):
-                with warnings.catch_warnings():
-                    warnings.simplefilter("ignore")
-                    r = dsmc.transport(alpha, d, particles=cfg["particles"], collisions=collisions, replicas=2,
-                                       seed=k, basis=cfg["basis"], dt=0.2, workers=1)
-                rates.append(r.metadata["collisions_per_cpu_second"])
-            row = dict(dim=d, alpha=alpha, particles=cfg["particles"], basis=cfg["basis"], dt=0.2,
-                       settings=cfg["label"], collisions_per_cpu_second=float(np.median(rates)),
-                       best=float(max(rates)), repeats=repeat)
-            rows.append(row)
-            print(f"green-kubo d={d} alpha={alpha} N={cfg['particles']} K={cfg['basis']}: "
-                  f"{row['collisions_per_cpu_second']:.3g} collisions per CPU second (median), best {row['best']:.3g}",
-                  flush=True)
+    validation = dict(particles=1000, basis=3, label="validation settings")
+    defaults = dict(particles=2000, basis=2, label="defaults")
+    points = [(validation, d, alpha) for d, alpha in GK_RATE_POINTS] + [(defaults, 3, 0.5), (defaults, 2, 0.5)]
+    rates_of = {k: [] for k in range(len(points))}
+    for k in range(repeat):          # round robin over the points (see collisions_per_second)
+        for q, (cfg, d, alpha) in enumerate(points):
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                r = dsmc.transport(alpha, d, particles=cfg["particles"], collisions=collisions, replicas=2,
+                                   seed=k, basis=cfg["basis"], dt=0.2, workers=1)
+            rates_of[q].append(r.metadata["collisions_per_cpu_second"])
+    for q, (cfg, d, alpha) in enumerate(points):
+        rates = rates_of[q]
+        row = dict(dim=d, alpha=alpha, particles=cfg["particles"], basis=cfg["basis"], dt=0.2,
+                   settings=cfg["label"], collisions_per_cpu_second=float(np.median(rates)),
+                   best=float(max(rates)), repeats=repeat)
+        rows.append(row)
+        print(f"green-kubo d={d} alpha={alpha} N={cfg['particles']} K={cfg['basis']}: "
+              f"{row['collisions_per_cpu_second']:.3g} collisions per CPU second (median), best {row['best']:.3g}",
+              flush=True)
     return rows
 
 
