@@ -492,7 +492,7 @@ def top2(c2):
     Two passes over the bit patterns of the entries read as int64 (for non-negative doubles that
     order is the order of the values, so the result is the same number bit for bit): the maximum,
     then the maximum of the entries below it and the number of entries equal to it.  Integer
-    maximum reductions vectorise, floating-point ones do not here (about 0.2 instead of 1.2 ns per
+    maximum reductions vectorise, floating-point ones do not here (0.1-0.2 instead of 1.1-1.3 ns per
     particle for one branchy pass, ``benchmarks/bench_dsmc_parts.py``).
     """
     bits = c2.view(np.int64)
