@@ -31,6 +31,7 @@ Usage::
     python benchmarks/bench_dsmc.py --gk-markdown out.jsonl      # the table of that file
 """
 import argparse
+import functools
 import json
 import math
 import os
@@ -90,19 +91,9 @@ def collisions_per_second(repeat):
 REFERENCE_SIZE = 150_000
 
 
-def reference_step_ns(repeat=5, steps=20_000_000):
-    """Median ns per step of a fixed compiled loop: the speed of the machine, not of the package.
-
-    Each step draws an index from a xorshift generator, reads that entry of a fixed random array of
-    :data:`REFERENCE_SIZE` doubles (1.2 MB, more than one core's L2 cache here, like the velocities
-    at N = 5·10^4) and adds its square root when it exceeds 0.8 (a branch taken one time in five,
-    like the acceptance of a candidate pair): the kind of work the collision chain does.  The loop
-    is defined in this script and is the same in every revision, so its figure moves only with the
-    machine (clock, other jobs, cache sharing); a DSMC rate that moves with it is the machine, one
-    that moves against it is the code.
-    """
-    import math
-
+@functools.lru_cache(maxsize=None)
+def _reference_loop():
+    """The compiled loop of :func:`reference_step_ns` (compiled once per process)."""
     from numba import njit, uint64
 
     @njit(cache=False)
@@ -119,8 +110,23 @@ def reference_step_ns(repeat=5, steps=20_000_000):
                 s += math.sqrt(y)
         return s
 
+    return loop
+
+
+def reference_step_ns(repeat=5, steps=20_000_000):
+    """Median ns per step of a fixed compiled loop: the speed of the machine, not of the package.
+
+    Each step draws an index from a xorshift generator, reads that entry of a fixed random array of
+    :data:`REFERENCE_SIZE` doubles (1.2 MB, more than one core's L2 cache here, like the velocities
+    at N = 5·10^4) and adds its square root when it exceeds 0.8 (a branch taken one time in five,
+    like the acceptance of a candidate pair): the kind of work the collision chain does.  The loop
+    is defined in this script and is the same in every revision, so its figure moves only with the
+    machine (clock, other jobs, cache sharing); a DSMC rate that moves with it is the machine, one
+    that moves against it is the code.
+    """
+    loop = _reference_loop()
     x = np.random.default_rng(20261225).random(REFERENCE_SIZE)
-    loop(x, 1000)     # compile
+    loop(x, 1000)     # compile (first call only) and warm the cache
     times = []
     for _ in range(repeat):
         t0 = time.process_time()
